@@ -1,0 +1,34 @@
+# keepaway: make install | test | run-3v2 | bench | soak
+PY      ?= python3
+VENV    := .venv
+VPY     := $(VENV)/bin/python
+STAMP   := $(VENV)/.installed
+EPISODES ?=
+HOURS    ?=
+DURATION ?= 1800
+
+.PHONY: install test run-3v2 bench soak clean
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(VPY) -m pip install -q --upgrade pip
+	$(VPY) -m pip install -q -e '.[dev]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+test: $(STAMP)
+	$(VPY) -m pytest tests
+
+run-3v2: $(STAMP)
+	$(VPY) -m launch --keepers 3 --takers 2 --field 20 \
+	  $(if $(EPISODES),--episodes $(EPISODES)) $(if $(HOURS),--sim-hours $(HOURS))
+
+bench: $(STAMP)
+	@set -e; for b in bench/bench_*.py; do echo "== $$b"; $(VPY) $$b; done
+
+soak: $(STAMP)
+	$(VPY) -m tests.soak --duration $(DURATION)
+
+clean:
+	rm -rf $(VENV) .pytest_cache build *.egg-info
