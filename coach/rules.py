@@ -1,0 +1,210 @@
+"""The keepaway rules, in one place, for the coach process and the server's built-in referee.
+
+Everything here follows rcssserver 19's ``KeepawayRef`` (src/referee.cpp) and its ``.kwy``
+logger: the region centred on (0, 0), the randomised start layout, the two end conditions and
+the log format.  No I/O except :class:`KwyLog`, no networking: callers feed positions in.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+from dataclasses import dataclass
+from typing import Iterable
+
+TURNOVER_TIME = 4
+"""Counted cycles with a taker at the ball after which the episode ends ``t``."""
+
+RESET_MESSAGE = "training Keepaway 1"
+"""Referee audio sent to every player at each episode reset (not at the first one)."""
+
+KICKABLE_AREA = 0.7 + 0.3 + 0.085
+"""rcssserver's ``kickable_area``: kickable_margin + player_size + ball_size (server params)."""
+
+OUT = "o"
+TAKEN = "t"
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class Region:
+    """The keepaway rectangle: ``length`` along x, ``width`` along y, centred on the origin."""
+
+    length: float = 20.0
+    width: float = 20.0
+
+    def contains(self, x: float, y: float) -> bool:
+        """Strictly inside, as ``KeepawayRef::ballInKeepawayArea``."""
+        return abs(x) < self.length * 0.5 and abs(y) < self.width * 0.5
+
+    @property
+    def ball_start(self) -> Point:
+        """The ball's start spot, 4 m in from the top-left (-x, -y) corner."""
+        return (-self.length * 0.5 + 4.0, -self.width * 0.5 + 4.0)
+
+
+@dataclass(frozen=True, slots=True)
+class Layout:
+    """One episode's start positions: keepers and takers in uniform-number order, and the ball."""
+
+    keepers: list[Point]
+    takers: list[Point]
+    ball: Point
+
+
+def start_layout(rng: random.Random, keepers: int, takers: int, region: Region,
+                 slots: int | None = None) -> Layout:
+    """Draw a start layout as ``KeepawayRef::resetField`` does.
+
+    ``keepers``/``takers`` are the enabled players to place (in uniform-number order);
+    ``slots`` is the keeper count the rotation runs over (the count taken at the first
+    play_on; defaults to ``keepers``).  Keepers take the corners (-,-), (+,-), (+,+) starting
+    at a random slot, extra keepers go near the centre; takers all go to the (-,+) corner.
+    """
+    n = slots if slots else keepers
+    hl, hw = region.length * 0.5, region.width * 0.5
+    k = rng.randrange(n) if n > 0 else 0
+    kp: list[Point] = []
+    for _ in range(keepers):
+        if k == 0:
+            p = (-hl + rng.uniform(0, 3), -hw + rng.uniform(0, 3))
+        elif k == 1:
+            p = (hl - rng.uniform(0, 3), -hw + rng.uniform(0, 3))
+        elif k == 2:
+            p = (hl - rng.uniform(0, 3), hw - rng.uniform(0, 3))
+        else:
+            p = (rng.uniform(-1, 1), rng.uniform(-1, 1))
+        kp.append(p)
+        k = (k + 1) % n
+    tp = [(-hl + rng.uniform(0, 3), hw - rng.uniform(0, 3)) for _ in range(takers)]
+    return Layout(kp, tp, region.ball_start)
+
+
+class EpisodeJudge:
+    """The end-of-episode test, run once per play_on cycle after movement.
+
+    Holds the take counter: +1 in every cycle in which some taker is within
+    ``kickable_area`` of the ball, back to 0 in a cycle in which only keepers are; cycles in
+    which nobody is near leave it as it is (so the 4 counted cycles need not be consecutive).
+    """
+
+    __slots__ = ("region", "_ka2", "take_count")
+
+    def __init__(self, region: Region, kickable_area: float = KICKABLE_AREA) -> None:
+        self.region = region
+        self._ka2 = kickable_area * kickable_area
+        self.take_count = 0
+
+    def reset(self) -> None:
+        self.take_count = 0
+
+    def judge(self, ball: Point, keepers: Iterable[Point], takers: Iterable[Point]) -> str | None:
+        """Return ``"o"`` or ``"t"`` if the episode has just ended, else ``None``.
+
+        The region test comes first; the counter test uses the count of earlier cycles, so
+        ``t`` fires at the analysis after the 4th counted cycle.
+        """
+        bx, by = ball
+        if not self.region.contains(bx, by):
+            return OUT
+        if self.take_count >= TURNOVER_TIME:
+            return TAKEN
+        ka2 = self._ka2
+        for x, y in takers:
+            if (x - bx) ** 2 + (y - by) ** 2 < ka2:
+                self.take_count += 1
+                return None
+        for x, y in keepers:
+            if (x - bx) ** 2 + (y - by) ** 2 < ka2:
+                self.take_count = 0
+                return None
+        return None
+
+
+def kwy_header(keepers: int, takers: int, region: Region) -> str:
+    """The ``.kwy`` header exactly as ``KeepawayRef::logHeader`` writes it."""
+    return (f"# Keepers: {keepers}\n"
+            f"# Takers:  {takers}\n"
+            f"# Region:  {region.length:g} x {region.width:g}\n"
+            "#\n"
+            "# Description of Fields:\n"
+            "# 1) Episode number\n"
+            "# 2) Start time in simulator steps (100ms)\n"
+            "# 3) End time in simulator steps (100ms)\n"
+            "# 4) Duration in simulator steps (100ms)\n"
+            "# 5) (o)ut of bounds / (t)aken away\n"
+            "#\n")
+
+
+def kwy_line(episode: int, start: int, end: int, code: str) -> str:
+    """One finished episode: number, start, end, duration, end code; tab-separated."""
+    return f"{episode}\t{start}\t{end}\t{end - start}\t{code}\n"
+
+
+@dataclass(frozen=True, slots=True)
+class Episode:
+    """One parsed ``.kwy`` line."""
+
+    number: int
+    start: int
+    end: int
+    duration: int
+    code: str
+
+
+def parse_kwy(lines: Iterable[str]) -> list[Episode]:
+    """The episodes of a ``.kwy`` text (comment and malformed lines skipped)."""
+    out: list[Episode] = []
+    for line in lines:
+        f = line.split("\t")
+        if len(f) != 5 or line.startswith("#"):
+            continue
+        try:
+            out.append(Episode(int(f[0]), int(f[1]), int(f[2]), int(f[3]), f[4].strip()))
+        except ValueError:
+            continue
+    return out
+
+
+class KwyLog:
+    """A ``.kwy`` writer, flushed after every line.
+
+    ``append=True`` (the coach) keeps an existing file and continues its episode numbering,
+    so a restarted coach loses nothing; ``append=False`` (the server) starts a new file.
+    The header is written by :meth:`header`, once, and only into an empty file.
+    """
+
+    def __init__(self, path: str | os.PathLike, append: bool = True) -> None:
+        self.path = os.fspath(path)
+        self.next_episode = 1
+        text = ""
+        if append and os.path.exists(self.path):
+            with open(self.path, encoding="ascii", errors="replace") as f:
+                text = f.read()
+            eps = parse_kwy(text.splitlines())
+            if eps:
+                self.next_episode = eps[-1].number + 1
+        self._has_header = text.startswith("#")
+        self._f = open(self.path, "a" if append else "w", encoding="ascii", newline="\n")
+        if text and not text.endswith("\n"):
+            self._f.write("\n")  # a line cut off by a crash stays on its own line
+
+    def header(self, keepers: int, takers: int, region: Region) -> None:
+        if not self._has_header:
+            self._f.write(kwy_header(keepers, takers, region))
+            self._f.flush()
+            self._has_header = True
+
+    def episode(self, start: int, end: int, code: str) -> int:
+        """Log one finished episode with the next number; return that number."""
+        n = self.next_episode
+        self._f.write(kwy_line(n, start, end, code))
+        self._f.flush()
+        self.next_episode = n + 1
+        return n
+
+    def close(self) -> None:
+        if not self._f.closed:
+            self._f.close()
+
