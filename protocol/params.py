@@ -27,13 +27,12 @@ import re
 from pathlib import Path
 from typing import Any, Iterable
 
-from protocol.sexp import ProtocolError, Quoted, encode, fmt_num, parse1
+from protocol.landmarks import PITCH_LENGTH, PITCH_WIDTH
+from protocol.sexp import ProtocolError, fmt_num, parse1
 
 B, I, F, S = bool, int, float, str
 """Parameter kinds: rcssserver's bool, int, double and std::string."""
 
-PITCH_LENGTH = 105.0
-PITCH_WIDTH = 68.0
 MONITOR_VERSION = 999
 """The version monitors and game logs get: every parameter, including the two never sent to clients."""
 
