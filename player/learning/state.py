@@ -68,26 +68,39 @@ def state_vars(keepers_xy, takers_xy, center_xy=(0.0, 0.0), variant: str = "full
     k1 = k[0]
     others = k[1:]
     kt = others[:, None, :] - t[None, :, :]
-    min_dist = np.sqrt((kt * kt).sum(axis=2)).min(axis=1)
-    min_ang = _angles_at(k1, others, t).min(axis=1)
-    if variant == "five":
-        d_k1t1 = np.hypot(*(t[0] - k1))
-        return np.concatenate(([d_k1t1], min_dist, min_ang))
-    parts = [
+    full = np.concatenate((
         [np.hypot(*(k1 - c))],
         np.hypot(*(others - k1).T),
         np.hypot(*(t - k1).T),
         np.hypot(*(others - c).T),
         np.hypot(*(t - c).T),
-        min_dist,
-        min_ang,
-    ]
-    if variant == "plus-angles":
-        parts.append(_angles_at(c, k1[None, :], others)[0])
-    elif variant == "plus-random":
+        np.sqrt((kt * kt).sum(axis=2)).min(axis=1),
+        _angles_at(k1, others, t).min(axis=1),
+    ))
+    return variant_from_full(full, len(k), len(t), variant, rng)
+
+
+def variant_from_full(full: np.ndarray, n: int, m: int, variant: str = "full",
+                      rng: np.random.Generator | None = None) -> np.ndarray:
+    """The variant's state vector derived from the full one (policies get the full vector).
+
+    ang(K1,C,Ki) follows from the triangle K1, C, Ki, whose three sides are full variables.
+    """
+    _check_variant(variant)
+    full = np.asarray(full, dtype=np.float64)
+    if variant == "full":
+        return full
+    if variant == "five":
+        return np.concatenate((full[n:n + 1], full[-2 * (n - 1):]))
+    if variant == "plus-random":
         rng = rng if rng is not None else np.random.default_rng()
-        parts.append(rng.uniform(-RANDOM_RANGE, RANDOM_RANGE, N_RANDOM_VARS))
-    return np.concatenate(parts)
+        return np.concatenate((full, rng.uniform(-RANDOM_RANGE, RANDOM_RANGE, N_RANDOM_VARS)))
+    a = full[0]                                   # dist(K1,C)
+    b = full[n + m:2 * n + m - 1]                 # dist(Ki,C)
+    c = full[1:n]                                 # dist(K1,Ki)
+    denom = 2.0 * a * b
+    cos = np.divide(a * a + b * b - c * c, denom, out=np.ones_like(b), where=denom > 1e-12)
+    return np.concatenate((full, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))))
 
 
 def state_names(n: int, m: int, variant: str = "full") -> list[str]:
