@@ -1,0 +1,580 @@
+"""Trainer (offline coach, port 6001) and online coaches (port 6002), as rcssserver 19 has them.
+
+This module holds the protocol logic only; sockets belong to ``server.network``.  How the
+network layer uses it:
+
+* A datagram on the trainer port from an address with no session:
+  ``accept_trainer(world, data, have_trainer)`` -> ``(Trainer | None, replies)``.  With a
+  session, the replies go out from the session's own new socket; without, from 6001.
+* A datagram on the online-coach port from a new address:
+  ``accept_online_coach(world, data, coaches)`` -> ``(OnlineCoach | None, replies)``.
+* A datagram on a session's own socket: ``session.handle(world, data)`` -> replies.
+* Every cycle (after the step) for each session with ``eye`` on: ``session.see_global(world)``.
+* ``session.done``: ``(done)`` received since the last step (synchronous mode; clear it at
+  each step).  In synchronous mode the server sends ``(think)`` to the trainer and to online
+  coaches only while their ``eye`` is on (spec 10.2).
+* Audio for a session: ``hear_referee`` / ``hear_player`` / ``hear_coach`` return the datagram
+  to send or ``None`` (trainer: only with ``ear`` on).
+
+Commands act on the world through the functions at the top of this file (``kick_off``,
+``move_ball``, ``move_player``, ``set_play_mode``, ...), which the monitor port shares.
+Referees get play-mode changes through ``set_play_mode`` (``play_mode_changed`` hook).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import TYPE_CHECKING, Iterable
+
+from protocol.sexp import fmt_num
+from server.world import PLAY_MODE_ID, TEAM_SIZE
+
+if TYPE_CHECKING:  # pragma: no cover
+    from server.world import Player, World
+
+# ---------------------------------------------------------------------------------------------
+# World actions shared by the trainer and the monitor ports (rcssserver's Stadium methods)
+
+GOAL_DEPTH = 2.0
+GOAL_POST_RADIUS = 0.06
+PITCH_HALF_L = 52.5
+PITCH_HALF_W = 34.0
+
+
+def set_play_mode(world: "World", mode: str) -> None:
+    """Change the play mode (announced to everyone) and tell the referees, as
+    ``Stadium::changePlayMode`` does."""
+    world.change_play_mode(mode)
+    for ref in world.referees:
+        hook = getattr(ref, "play_mode_changed", None)
+        if hook is not None:
+            hook(world, mode)
+
+
+def kick_off(world: "World") -> None:
+    """``Stadium::kickOff``: keepaway goes straight to play_on; otherwise a kick-off at a half
+    boundary, with the ball on the centre spot and stamina restored in normal time."""
+    sp = world.sp
+    if sp.keepaway:
+        set_play_mode(world, "play_on")
+        return
+    half = sp.half_time_cycles
+    normal = half * sp.nr_normal_halfs
+    t = world.time
+    extra = sp.extra_half_time_cycles
+    if not (half <= 0 or (t <= normal and t % half == 0)
+            or (t > normal and extra > 0 and (t - normal) % extra == 0)):
+        return
+    cur, length = (t - normal, extra) if t > normal else (t, half)
+    if sp.nr_normal_halfs >= 0 and t < normal:
+        world.recover_all()
+    place_ball(world, 0.0, 0.0)
+    left = length <= 0 or (cur // length) % 2 == 0
+    set_play_mode(world, "kick_off_l" if left else "kick_off_r")
+
+
+def place_ball(world: "World", x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
+    """Put the ball somewhere with a given velocity and no acceleration; nobody holds it."""
+    b = world.ball
+    b.x, b.y, b.vx, b.vy, b.ax, b.ay = x, y, vx, vy, 0.0, 0.0
+    world.ball_holder = None
+
+
+def move_player(world: "World", side: str | None, unum: int, x: float, y: float,
+                body: float | None = None, vel: tuple[float, float] | None = None) -> bool:
+    """``Stadium::movePlayer``: place a connected player, optionally turning it and setting its
+    velocity (degrees; acceleration kept).  False if there is no such player."""
+    if side not in ("l", "r") or not 1 <= unum <= TEAM_SIZE:
+        return False
+    p = world.player(side, unum)
+    if p.version <= 0:
+        return False
+    p.x, p.y = x, y
+    if body is not None:
+        p.body = p.body_next = body
+    if vel is not None:
+        p.vx, p.vy = vel
+    return True
+
+
+def _clamp_to_pitch(x: float, y: float) -> tuple[float, float]:
+    """``Referee::truncateToPitch``."""
+    return (max(-PITCH_HALF_L, min(PITCH_HALF_L, x)), max(-PITCH_HALF_W, min(PITCH_HALF_W, y)))
+
+
+def drop_ball(world: "World", x: float, y: float) -> None:
+    """``Stadium::dropBall``: ball placed (inside the pitch), drop_ball, then play_on."""
+    place_ball(world, *_clamp_to_pitch(x, y))
+    set_play_mode(world, "drop_ball")
+    set_play_mode(world, "play_on")
+
+
+def call_foul(world: "World", side: str, x: float, y: float) -> None:
+    """``Stadium::callFoul``: a free kick for ``side`` at the given spot."""
+    world.announce("foul_" + ("r" if side == "l" else "l"))
+    place_ball(world, *_clamp_to_pitch(x, y))
+    set_play_mode(world, "free_kick_" + side)
+
+
+def ball_pos_info(world: "World") -> str:
+    """``Stadium::ballPosInfo``: in_field, goal_l, goal_r or out_of_field."""
+    sp = world.sp
+    bx, by = world.ball.x, world.ball.y
+    gy = (sp.goal_width + GOAL_POST_RADIUS) * 0.5
+    gx = (PITCH_HALF_L * 2 + GOAL_DEPTH) * 0.5 + sp.ball_size
+    if abs(by) <= gy and abs(abs(bx) - gx) <= GOAL_DEPTH * 0.5:
+        return "goal_l" if bx < 0 else "goal_r"
+    if abs(bx) > PITCH_HALF_L + sp.ball_size or abs(by) > PITCH_HALF_W + sp.ball_size:
+        return "out_of_field"
+    return "in_field"
+
+
+def substitute(world: "World", p: "Player", type_id: int) -> None:
+    """Change a player's heterogeneous type."""
+    p.type_id = type_id
+    p.ptype = world.types[type_id]
+
+
+# ---------------------------------------------------------------------------------------------
+# Parsing helpers: rcssserver reads these commands with sscanf, so matching is by regex on the
+# text, not by S-expression structure (``(look`` is a valid look).
+
+_COMMAND = re.compile(r"\s*\(\s*([-0-9a-zA-Z.+*/?<>_]+)")
+_FLOAT = r"\s*([+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan))"
+_MOVE = re.compile(r"\s*\(\s*move\s*\(\s*([^)]{1,127})\)" + ("(?:" + _FLOAT + ")?") * 5, re.I)
+_PLAYER_OBJ = re.compile(r"\(player\s+(\S+)\s+([+-]?\d+)")
+_MODE_ARG = re.compile(r"\s*\(\s*change_mode\s+([-0-9a-zA-Z.+*/?<>_]{1,127})")
+_ONOFF = re.compile(r"\s*\(\s*(?:eye|ear)\s+([^ ()]{1,15})")
+_SAY = re.compile(r"\s*\(\s*\S*?\s+([-0-9a-zA-Z ().+*/?<>_]+)")
+_CPT_TRAINER = re.compile(r"\s*\(\s*change_player_type\s+(\S{1,127})\s+([+-]?\d+)\s+([+-]?\d+)")
+_CPT_COACH = re.compile(r"\s*\(\s*change_player_type\s+([+-]?\d+)\s+([+-]?\d+)")
+_COMPRESSION = re.compile(r"\s*\(\s*compression\s+([+-]?\d+)")
+_INIT_VERSION = re.compile(r"\s*\(\s*init\s*\(\s*version" + _FLOAT + r"\s*\)")
+_INIT_BARE = re.compile(r"\s*\(\s*init\s*(?:\)|$)")
+
+
+def _text(data: bytes) -> tuple[str, bool]:
+    """Datagram text without its NUL, and whether it had one."""
+    nul = data.endswith(b"\0")
+    end = data.find(b"\0")
+    raw = data if end < 0 else data[:end]
+    return raw.decode("latin-1"), nul
+
+
+def _msg(text: str) -> bytes:
+    return text.encode("latin-1") + b"\0"
+
+
+def _chop_say(msg: str, limit: int) -> str:
+    """``chop_last_parenthesis``: drop the command's closing parenthesis, then cut to size."""
+    i = msg.rfind(")")
+    if i >= 0:
+        msg = msg[:i]
+    return msg[:limit]
+
+
+def _param_messages(world: "World", version: float) -> list[bytes]:
+    """server_param, player_param and every player_type, for a v7+ client."""
+    v = int(version)
+    if v < 7:
+        return []
+    return [world.sp.format(v), world.pp.format(v)] + [t.format(v) for t in world.types]
+
+
+def _changed_players(world: "World", side: str) -> list[bytes]:
+    """``(change_player_type UNUM [TYPE])`` for every player not of type 0 (type only for own side)."""
+    return [_msg(f"(change_player_type {p.unum} {p.type_id})" if p.side == side
+                 else f"(change_player_type {p.unum})")
+            for p in world.players if p.version > 0 and p.type_id != 0]
+
+
+def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) -> str:
+    """Goals, ball and players as both coaches see them (spec 9.4), without the header."""
+    b = world.ball
+    g = fmt_num
+    if version >= 7:
+        parts = [f"((g r) 52.5 0) ((g l) -52.5 0) ((b) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
+    else:
+        parts = [f"((goal r) 52.5 0) ((goal l) -52.5 0) ((ball) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
+    for p in world.players:
+        if not p.enabled:
+            continue
+        body = int(round(p.body))
+        neck = int(round(p.neck))
+        if version < 7:
+            parts.append(f"((player {p.team} {p.unum}{' goalie' if p.goalie else ''}) {g(p.x)} {g(p.y)} "
+                         f"{body} {neck} {g(p.vx)} {g(p.vy)})")
+            continue
+        s = (f'((p "{p.team}" {p.unum}{" goalie" if p.goalie else ""}) {g(p.x)} {g(p.y)} '
+             f"{g(p.vx)} {g(p.vy)} {body} {neck}")
+        if with_extras:
+            if p.arm_expires > 0:
+                s += " %d" % round(math.degrees(math.atan2(p.arm_ty - p.y, p.arm_tx - p.x)))
+            if p.tackle_expires > 0:
+                s += " t"
+            elif kicked and p.kicked:
+                s += " k"
+        parts.append(s + ")")
+    return " ".join(parts)
+
+
+def see_global_message(world: "World", version: float) -> bytes:
+    """The per-cycle visual of a coach with eye on."""
+    head = "see_global" if version >= 7 else "see"
+    return _msg(f"({head} {world.time} " + _look_body(world, version, version >= 8, version >= 13) + ")")
+
+
+def look_message(world: "World", version: float) -> bytes:
+    """The reply to ``(look)``."""
+    return _msg(f"(ok look {world.time} " + _look_body(world, version, version >= 13, False) + ")")
+
+
+def _team_names(world: "World") -> bytes:
+    s = "(ok team_names"
+    if world.team_l:
+        s += f" (team l {world.team_l})"
+    if world.team_r:
+        s += f" (team r {world.team_r})"
+    return _msg(s + ")\n")
+
+
+def _player_name(p: "Player") -> str:
+    return f'(p "{p.team}" {p.unum}{" goalie" if p.goalie else ""})'
+
+
+# ---------------------------------------------------------------------------------------------
+# Sessions
+
+
+class _Session:
+    """What both coaches share: protocol version, eye, done flag, common commands."""
+
+    __slots__ = ("version", "eye", "done", "closed")
+
+    def __init__(self, version: float) -> None:
+        self.version = version
+        self.eye = False
+        self.done = False
+        self.closed = False
+
+    def see_global(self, world: "World") -> bytes:
+        return see_global_message(world, self.version)
+
+    def _common(self, world: "World", com: str, text: str) -> list[bytes] | None:
+        """Commands with the same reply on both ports; None if ``com`` is not one of them."""
+        if com == "look":
+            return [look_message(world, self.version)]
+        if com == "team_names":
+            return [_team_names(world)]
+        if com == "check_ball":
+            return [_msg(f"(ok check_ball {world.time} {ball_pos_info(world)})")]
+        if com == "eye":
+            m = _ONOFF.match(text)
+            if not m or m.group(1) not in ("on", "off"):
+                return [_msg("(error illegal_command_form)")]
+            self.eye = m.group(1) == "on"
+            return [_msg(f"(ok eye {m.group(1)})")]
+        if com == "done":
+            self.done = True
+            return []
+        if com == "compression":
+            if not _COMPRESSION.match(text):
+                return [_msg("(error illegal_command_form)")]
+            return [_msg("(warning compression_unsupported)")]
+        return None
+
+    def handle(self, world: "World", data: bytes) -> list[bytes]:
+        """Execute one datagram from this client; return the replies."""
+        text, nul = _text(data)
+        out = [] if nul or self.version < 8 else [_msg("(warning message_not_null_terminated)")]
+        m = _COMMAND.match(text)
+        if not m:
+            return out + [_msg("(error illegal_command_form)")]
+        com = m.group(1)
+        r = self._common(world, com, text)
+        if r is None:
+            r = self._command(world, com, text)
+        return out + r
+
+    def _command(self, world: "World", com: str, text: str) -> list[bytes]:
+        raise NotImplementedError
+
+
+class Trainer(_Session):
+    """The offline coach: moves anything, changes play modes, hears everything with ear on."""
+
+    __slots__ = ("ear",)
+
+    def __init__(self, version: float) -> None:
+        super().__init__(version)
+        self.ear = False
+
+    def init_messages(self, world: "World") -> list[bytes]:
+        """``(init ok)`` and, for v7+, the parameter messages."""
+        return [_msg("(init ok)")] + _param_messages(world, self.version)
+
+    def _command(self, world: "World", com: str, text: str) -> list[bytes]:
+        if com == "start":
+            kick_off(world)
+            return [_msg("(ok start)")]
+        if com == "change_mode":
+            m = _MODE_ARG.match(text)
+            if not m:
+                return [_msg("(error illegal_command_form)")]
+            mode = m.group(1)
+            if mode not in PLAY_MODE_ID:
+                return [_msg("(error illegal_mode)")]
+            set_play_mode(world, mode)
+            return [_msg("(ok change_mode)")]
+        if com == "move":
+            return [_msg(do_move(world, text))]
+        if com == "recover":
+            world.recover_all()
+            return [_msg("(ok recover)\n")]
+        if com == "ear":
+            m = _ONOFF.match(text)
+            if not m or m.group(1) not in ("on", "off"):
+                return [_msg("(error illegal_command_form)")]
+            self.ear = m.group(1) == "on"
+            return [_msg(f"(ok ear {m.group(1)})")]
+        if com == "say":
+            m = _SAY.match(text)
+            if not m:
+                return [_msg("(error illegal_command_form)")]
+            world.coach_says.append(("referee", _chop_say(m.group(1), world.sp.say_coach_msg_size)))
+            return [_msg("(ok say)")]
+        if com == "change_player_type":
+            m = _CPT_TRAINER.match(text)
+            if not m:
+                return [_msg("(error illegal_command_form)")]
+            return [_msg(self._change_player_type(world, m.group(1), int(m.group(2)),
+                                                  int(m.group(3))))]
+        return [_msg("(error unknown_command)")]
+
+    @staticmethod
+    def _change_player_type(world: "World", team: str, unum: int, tid: int) -> str:
+        side = world.side_of(team)
+        if side is None:
+            return "(warning no_team_found)"
+        if not 0 <= tid < world.pp.player_types:
+            return "(error out_of_range_player_type)"
+        if not 1 <= unum <= TEAM_SIZE or world.player(side, unum).version <= 0:
+            return "(warning no_such_player)"
+        substitute(world, world.player(side, unum), tid)
+        return f"(ok change_player_type {team} {unum} {tid})"
+
+    def hear_referee(self, world: "World", msg: str) -> bytes | None:
+        return _msg(f"(hear referee {world.time} {msg})") if self.ear else None
+
+    def hear_player(self, world: "World", p: "Player", msg: str) -> bytes | None:
+        if not self.ear:
+            return None
+        if self.version >= 7:
+            return _msg(f'(hear {world.time} {_player_name(p)} "{msg}")')
+        return _msg(f"(hear {p.team}_{p.unum} {world.time} {msg})")
+
+    def hear_coach(self, world: "World", name: str, msg: str) -> bytes | None:
+        """A trainer or online-coach say (``name`` is ``referee``, ``online_coach_left``...)."""
+        if not self.ear:
+            return None
+        if self.version >= 7:
+            return _msg(f'(hear {world.time} {name} "{msg}")')
+        return _msg(f"(hear {name} {world.time} {msg})")
+
+
+def do_move(world: "World", text: str) -> str:
+    """The trainer/monitor ``move`` command; returns the reply text (``(ok move)`` or error)."""
+    m = _MOVE.match(text)
+    if not m:
+        return "(error illegal_object_form)"
+    nums = []
+    for g in m.groups()[1:]:
+        if g is None:
+            break
+        nums.append(float(g))
+    if len(nums) < 2 or any(math.isnan(v) for v in nums):
+        return "(error illegal_object_form)"
+    obj = "(" + m.group(1) + ")"
+    if obj == "(ball)":
+        if len(nums) in (2, 3):
+            place_ball(world, nums[0], nums[1])
+        elif len(nums) == 5:
+            place_ball(world, nums[0], nums[1], nums[3], nums[4])
+        else:
+            return "(error illegal_command_form)"
+        return "(ok move)"
+    pm = _PLAYER_OBJ.match(obj)
+    if not pm:
+        return "(error illegal_object_form)"
+    unum = int(pm.group(2))
+    if not 1 <= unum <= TEAM_SIZE:
+        return "(error illegal_object_form)"
+    side = world.side_of(pm.group(1).rstrip(")"))
+    x, y = nums[0], nums[1]
+    if len(nums) == 2:
+        move_player(world, side, unum, x, y)
+    elif len(nums) in (3, 5):
+        ang = max(world.sp.minmoment, min(world.sp.maxmoment, nums[2]))
+        move_player(world, side, unum, x, y, ang, (nums[3], nums[4]) if len(nums) == 5 else None)
+    else:
+        return "(error illegal_command_form)"
+    return "(ok move)"
+
+
+def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Trainer | None, list[bytes]]:
+    """A datagram on the trainer port from an address without a session (spec 9.1)."""
+    sp = world.sp
+    if not (sp.coach or sp.coach_w_referee):
+        return None, [_msg("(error connected_offline_coach_without_coach_mode)")]
+    if have_trainer:
+        return None, [_msg("(error already_have_offline_coach)")]
+    text, _ = _text(data)
+    text = text.rstrip("\n")
+    m = _COMMAND.match(text)
+    if not m or m.group(1) != "init":
+        # rcssserver would kick off and run the command without a session; we refuse instead.
+        return None, [_msg("(error illegal_command_form)")]
+    version = 3.0
+    vm = _INIT_VERSION.match(text)
+    if vm:
+        version = float(vm.group(1))
+    elif not _INIT_BARE.match(text) and "(" in text[m.end():]:
+        return None, [_msg("(error illegal_command_form)")]
+    if not version >= 1.0:  # also NaN
+        return None, [_msg("(error illegal_command_form)")]
+    if version >= 20:  # rcssserver has serializers for versions 1..19 only
+        return None, [_msg("(error illegal_client_version)")]
+    t = Trainer(version)
+    return t, t.init_messages(world)
+
+
+# ---------------------------------------------------------------------------------------------
+# Online coach
+
+
+_OLC_INIT_TEAM = re.compile(r"\s*\(\s*init\s+([+-_a-zA-Z0-9]{1,15})\s*")
+_OLC_NAME = re.compile(r"\s*([+-_a-zA-Z0-9]{1,127})\s*")
+_OLC_VERSION = re.compile(r"\s*\(\s*version" + _FLOAT + r"\s*\)\s*")
+_FREEFORM = re.compile(r'\s*\(\s*say\s*\(\s*freeform\s+"([^"]*)"\s*\)\s*\)')
+
+
+class OnlineCoach(_Session):
+    """A team's online coach: sees everything, talks to its players within the freeform rules."""
+
+    __slots__ = ("side", "name", "freeform_said")
+
+    def __init__(self, version: float, side: str, name: str) -> None:
+        super().__init__(version)
+        self.side = side
+        self.name = name
+        self.freeform_said = 0
+
+    @property
+    def audio_name(self) -> str:
+        return "online_coach_left" if self.side == "l" else "online_coach_right"
+
+    def init_messages(self, world: "World") -> list[bytes]:
+        head = f"(init {self.side} ok)" if self.version >= 6 else "(init ok)"
+        return ([_msg(head)] + _param_messages(world, self.version)
+                + (_changed_players(world, self.side) if self.version >= 7 else []))
+
+    @staticmethod
+    def can_send_freeform(world: "World") -> bool:
+        """Freeform is allowed outside play_on, and in play_on during the first
+        ``freeform_send_period`` cycles of every ``freeform_wait_period`` (counted here from
+        cycle 0, rcssserver counts from the start of continuous play)."""
+        sp = world.sp
+        if world.play_mode != "play_on" or sp.freeform_wait_period <= 0:
+            return True
+        return world.time % sp.freeform_wait_period < sp.freeform_send_period
+
+    def _command(self, world: "World", com: str, text: str) -> list[bytes]:
+        if com == "say":
+            if self.version < 7:
+                m = _SAY.match(text)
+                if world.play_mode == "play_on":
+                    return [_msg("(warning cannot_say_while_playon)")]
+                if not m:
+                    return [_msg("(error illegal_command_form)")]
+                world.coach_says.append((self.audio_name,
+                                         _chop_say(m.group(1), world.sp.say_coach_msg_size)))
+                return [_msg("(ok say)")]
+            m = _FREEFORM.match(text)
+            if not m or len(m.group(1)) > world.sp.say_coach_msg_size:
+                return [_msg("(error could_not_parse_say)")]
+            if not self.can_send_freeform(world):
+                return [_msg("(error cannot_say_freeform_while_playon)")]
+            limit = world.sp.say_coach_cnt_max
+            if 0 <= limit <= self.freeform_said:
+                return [_msg("(error said_too_many_freeform_messages)")]
+            self.freeform_said += 1
+            world.coach_says.append((self.audio_name, f'(freeform "{m.group(1)}")'))
+            return [_msg("(ok say)")]
+        if com == "change_player_type":
+            m = _CPT_COACH.match(text)
+            if not m:
+                return [_msg("(error illegal_command_form)")]
+            unum, tid = int(m.group(1)), int(m.group(2))
+            if world.play_mode == "play_on":
+                return [_msg("(warning cannot_sub_while_playon)")]
+            if not 1 <= unum <= TEAM_SIZE or world.player(self.side, unum).version <= 0:
+                return [_msg("(warning no_such_player)")]
+            if not 0 <= tid < world.pp.player_types:
+                return [_msg("(error out_of_range_player_type)")]
+            substitute(world, world.player(self.side, unum), tid)
+            return [_msg(f"(ok change_player_type {unum} {tid})")]
+        if com == "bye":
+            self.closed = True
+            return []
+        if com == "team_graphic":
+            return [_msg("(warning team_graphic_unsupported)")]
+        return [_msg("(error unknown_command)")]
+
+    def hear_referee(self, world: "World", msg: str) -> bytes:
+        return _msg(f"(hear {world.time} referee {msg})")
+
+    def hear_player(self, world: "World", p: "Player", msg: str) -> bytes:
+        if self.version >= 7:
+            return _msg(f'(hear {world.time} {_player_name(p)} "{msg}")')
+        return _msg(f"(hear {world.time} {p.team}_{p.unum} {msg})")
+
+    def hear_coach(self, world: "World", name: str, msg: str) -> None:
+        return None
+
+
+def accept_online_coach(world: "World", data: bytes,
+                        coaches: Iterable[OnlineCoach]) -> tuple[OnlineCoach | None, list[bytes]]:
+    """A datagram on the online-coach port from a new address (spec 9.3)."""
+    text, _ = _text(data)
+    text = text.rstrip("\n")
+    if not text.startswith("(init"):
+        return None, [_msg("(error illegal_command_form)")]
+    m = _OLC_INIT_TEAM.match(text)
+    if not m:
+        return None, [_msg("(error illegal_command_form)")]
+    team, rest = m.group(1), text[m.end():]
+    name = ""
+    if rest and rest[0] != "(":
+        nm = _OLC_NAME.match(rest)
+        if not nm:
+            return None, [_msg("(error illegal_command_form)")]
+        name, rest = nm.group(1), rest[nm.end():]
+        if rest and rest[0] not in "() \t\n":
+            return None, [_msg("(error illegal_coachname_or_too_long_coachname)")]
+    version = 5.0
+    i = rest.find("(")
+    if i >= 0 and rest[i:].startswith("(version"):
+        vm = _OLC_VERSION.match(rest[i:])
+        if not vm:
+            return None, [_msg("(error illegal_command_form)")]
+        version = float(vm.group(1))
+        if math.isnan(version) or version < 5.0 or version >= 20:
+            return None, [_msg("(error illegal_client_version)")]
+    side = world.side_of(team)
+    if side is None:
+        return None, [_msg("(error no_such_team)")]
+    if any(c.side == side and not c.closed for c in coaches):
+        return None, [_msg("(error already_have_coach)")]
+    c = OnlineCoach(version, side, name)
+    return c, c.init_messages(world)

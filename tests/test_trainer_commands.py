@@ -1,0 +1,164 @@
+"""Trainer and online-coach command handling on a constructed world, checked against the
+replies captured from rcssserver 19 (conformance/trainer_v15.txt, bad_input_trainer.txt)."""
+
+import pytest
+
+from protocol.params import PlayerParam, ServerParam, generate_player_types
+from server.trainer import OnlineCoach, Trainer, accept_online_coach, accept_trainer
+from server.world import World
+
+
+def make_world(**sp_over) -> World:
+    sp = ServerParam()
+    for k, v in sp_over.items():
+        sp.set(k, v)
+    pp = PlayerParam()
+    w = World(sp, pp, generate_player_types(sp, pp, seed=1), seed=1)
+    p = w.player("l", 1)
+    p.team, p.version, p.enabled = "Keepers", 15.0, True
+    p.x, p.y = -5.0, -5.0
+    w.team_l = "Keepers"
+    w.recover_all()
+    return w
+
+
+def b(s: str) -> bytes:
+    return s.encode() + b"\0"
+
+
+def run(t, w, cmd: str) -> list[str]:
+    return [r.rstrip(b"\0").decode() for r in t.handle(w, b(cmd))]
+
+
+@pytest.fixture
+def trainer_world():
+    w = make_world(coach=True)
+    t, replies = accept_trainer(w, b("(init (version 15))"), False)
+    assert t is not None
+    assert replies[0] == b"(init ok)\0"
+    assert replies[1].startswith(b"(server_param (audio_cut_dist 50)")
+    assert replies[2].startswith(b"(player_param ")
+    assert len(replies) == 3 + 18
+    return t, w
+
+
+def test_trainer_session_as_captured(trainer_world):
+    t, w = trainer_world
+    assert run(t, w, "(eye on)") == ["(ok eye on)"]
+    look = "((g r) 52.5 0) ((g l) -52.5 0) ((b) 0 0 0 0) ((p \"Keepers\" 1) -5 -5 0 0 0 0)"
+    assert t.see_global(w) == b(f"(see_global 0 {look})")
+    assert run(t, w, "(look)") == [f"(ok look 0 {look})"]
+    assert run(t, w, "(move (ball) 0 0)") == ["(ok move)"]
+    assert run(t, w, "(ear on)") == ["(ok ear on)"]
+    assert run(t, w, "(team_names)") == ["(ok team_names (team l Keepers))\n"]
+    assert run(t, w, "(check_ball)") == ["(ok check_ball 0 in_field)"]
+    assert run(t, w, "(change_mode play_on)") == ["(ok change_mode)"]
+    assert w.play_mode == "play_on" and w.referee_out[-1] == "play_on"
+    assert t.hear_referee(w, "play_on") == b("(hear referee 0 play_on)")
+    assert run(t, w, "(move (ball) 5 5 0 1 -1)") == ["(ok move)"]
+    assert (w.ball.x, w.ball.y, w.ball.vx, w.ball.vy) == (5, 5, 1, -1)
+    assert run(t, w, "(move (player Keepers 1) -3 3 90 0 0)") == ["(ok move)"]
+    p = w.player("l", 1)
+    assert (p.x, p.y, p.body) == (-3, 3, 90)
+    assert b"((p \"Keepers\" 1) -3 3 0 0 90 0)" in t.see_global(w)
+    assert run(t, w, "(recover)") == ["(ok recover)\n"]
+    assert run(t, w, "(say hello_from_trainer)") == ["(ok say)"]
+    assert w.coach_says[-1] == ("referee", "hello_from_trainer")
+    assert t.hear_coach(w, "referee", "hello_from_trainer") == b('(hear 0 referee "hello_from_trainer")')
+    assert run(t, w, "(change_player_type Keepers 1 3)") == ["(ok change_player_type Keepers 1 3)"]
+    assert p.type_id == 3
+    assert run(t, w, "(change_mode drop_ball)") == ["(ok change_mode)"]
+    assert run(t, w, "(eye off)") == ["(ok eye off)"]
+    assert not t.eye
+    assert run(t, w, "(start)") == ["(ok start)"]
+    assert run(t, w, "(bye)") == ["(error unknown_command)"]
+    assert run(t, w, "(done)") == [] and t.done
+
+
+BAD = [
+    ("(foo)", "(error unknown_command)"),
+    ("(move)", "(error illegal_object_form)"),
+    ("(move (ball))", "(error illegal_object_form)"),
+    ("(move (ball) a b)", "(error illegal_object_form)"),
+    ("(move (ball) 1 2 3 4)", "(error illegal_command_form)"),
+    ("(move (player Nobody 1) 0 0)", "(ok move)"),
+    ("(move (player Keepers 99) 0 0)", "(error illegal_object_form)"),
+    ("(change_mode nonsense)", "(error illegal_mode)"),
+    ("(change_mode)", "(error illegal_command_form)"),
+    ("(change_player_type Keepers 1 99)", "(error out_of_range_player_type)"),
+    ("(change_player_type Nobody 1 1)", "(warning no_team_found)"),
+    ("(change_player_type Keepers 5 1)", "(warning no_such_player)"),
+    ("(eye maybe)", "(error illegal_command_form)"),
+    ("(ear maybe)", "(error illegal_command_form)"),
+    ("(say)", "(error illegal_command_form)"),
+    ('(say "quoted")', "(error illegal_command_form)"),
+    ("(init (version 15))", "(error unknown_command)"),
+    ("(dash 10)", "(error unknown_command)"),
+    ("garbage", "(error illegal_command_form)"),
+    ("", "(error illegal_command_form)"),
+]
+
+
+@pytest.mark.parametrize("cmd,reply", BAD)
+def test_trainer_bad_input(trainer_world, cmd, reply):
+    t, w = trainer_world
+    assert run(t, w, cmd) == [reply]
+
+
+def test_trainer_unbalanced_look_still_answers(trainer_world):
+    t, w = trainer_world
+    assert run(t, w, "(look")[0].startswith("(ok look 0 ((g r) 52.5 0)")
+    assert run(t, w, "(look))")[0].startswith("(ok look 0 ")
+
+
+def test_trainer_missing_nul_warns(trainer_world):
+    t, w = trainer_world
+    assert t.handle(w, b"(check_ball)") == [b"(warning message_not_null_terminated)\0",
+                                            b"(ok check_ball 0 in_field)\0"]
+
+
+def test_trainer_binary_garbage_never_raises(trainer_world):
+    t, w = trainer_world
+    for data in (b"\xff\xfe(\x00", b"(" * 9000, b"(move (ball) 1e999 nan)", b"(move (player \xff 1) 1 1)"):
+        t.handle(w, data)
+
+
+def test_trainer_refusals():
+    w = make_world()
+    assert accept_trainer(w, b("(init (version 15))"), False) == (
+        None, [b("(error connected_offline_coach_without_coach_mode)")])
+    w = make_world(coach=True)
+    assert accept_trainer(w, b("(init (version 15))"), True) == (
+        None, [b("(error already_have_offline_coach)")])
+    assert accept_trainer(w, b("(init (version 0.5))"), False)[1] == [b("(error illegal_command_form)")]
+    t, r = accept_trainer(w, b("(init)"), False)
+    assert t.version == 3.0 and r == [b("(init ok)")]
+
+
+def test_ball_velocity_needs_five_numbers(trainer_world):
+    t, w = trainer_world
+    assert run(t, w, "(move (ball) 1 2 3 4)") == ["(error illegal_command_form)"]
+    assert run(t, w, "(move (ball) 1 2 0 3 4)") == ["(ok move)"]
+    assert (w.ball.vx, w.ball.vy) == (3, 4)
+
+
+def test_online_coach_init_and_commands():
+    w = make_world()
+    assert accept_online_coach(w, b("(foo)"), []) == (None, [b("(error illegal_command_form)")])
+    assert accept_online_coach(w, b("(init)"), []) == (None, [b("(error illegal_command_form)")])
+    assert accept_online_coach(w, b("(init Nobody (version 15))"), []) == (None, [b("(error no_such_team)")])
+    c, r = accept_online_coach(w, b("(init Keepers (version 15))"), [])
+    assert isinstance(c, OnlineCoach) and r[0] == b("(init l ok)") and len(r) == 3 + 18
+    assert accept_online_coach(w, b("(init Keepers (version 15))"), [c]) == (
+        None, [b("(error already_have_coach)")])
+    assert accept_online_coach(w, b("(init Keepers (version 4))"), [])[1] == [b("(error illegal_client_version)")]
+    assert run(c, w, "(eye on)") == ["(ok eye on)"]
+    assert run(c, w, '(say (freeform "hello"))') == ["(ok say)"]
+    assert w.coach_says[-1] == ("online_coach_left", '(freeform "hello")')
+    assert run(c, w, "(say (nonsense))") == ["(error could_not_parse_say)"]
+    assert run(c, w, "(foo)") == ["(error unknown_command)"]
+    assert run(c, w, "(look)")[0].startswith("(ok look 0 ((g r)")
+    assert c.hear_referee(w, "play_on") == b("(hear 0 referee play_on)")
+    w.change_play_mode("play_on")
+    w.time = 30
+    assert run(c, w, '(say (freeform "late"))') == ["(error cannot_say_freeform_while_playon)"]
