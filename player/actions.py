@@ -1,0 +1,50 @@
+"""One cycle's commands: at most one main action (dash, turn or kick) plus a neck turn.
+
+The same object feeds the world model's prediction (what the commands will do) and the wire
+(what to send), so the two can never disagree.
+"""
+
+from __future__ import annotations
+
+from player.geometry import polar
+from player.sense import fmt
+
+
+class Actions:
+    __slots__ = ("dash", "turn", "kick", "kick_acc", "neck", "say")
+
+    def __init__(self) -> None:
+        self.dash: tuple[float, float] | None = None   # (power, direction)
+        self.turn = 0.0
+        self.kick: tuple[float, float] | None = None   # (power, direction)
+        self.kick_acc = 0j                             # expected ball acceleration
+        self.neck = 0.0
+        self.say: str | None = None
+
+    @property
+    def has_main(self) -> bool:
+        return self.dash is not None or self.turn != 0.0 or self.kick is not None
+
+    def do_dash(self, power: float, direction: float = 0.0) -> None:
+        self.dash = (power, direction)
+
+    def do_turn(self, moment: float) -> None:
+        self.turn = moment if moment != 0.0 else 1e-9
+
+    def do_kick(self, power: float, direction: float, rate: float, body: float) -> None:
+        power = max(0.0, min(100.0, power))
+        self.kick = (power, direction)
+        self.kick_acc = polar(power * rate, body + direction)
+
+    def encode(self) -> str:
+        out = []
+        if self.kick is not None:
+            out.append(f"(kick {fmt(self.kick[0])} {fmt(self.kick[1])})")
+        elif self.dash is not None:
+            p, d = self.dash
+            out.append(f"(dash {fmt(p)})" if d == 0 else f"(dash {fmt(p)} {fmt(d)})")
+        elif self.turn:
+            out.append(f"(turn {fmt(self.turn)})")
+        if self.neck:
+            out.append(f"(turn_neck {fmt(self.neck)})")
+        return "".join(out)

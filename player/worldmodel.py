@@ -1,0 +1,306 @@
+"""A player's belief about the field: itself, the ball, teammates and opponents.
+
+Positions are complex numbers in rcssserver's world frame (no mirroring for the right side: the
+keepaway region is centred on the origin).  Each cycle the model first rolls every object forward
+with the server's motion model (and the player's own last commands), then corrects it with what
+sense_body and see report.  Distances in a see are quantised (spec 5.4); an observation is used as
+the feasible set it stands for: a prediction that lies inside that set is kept, one outside is
+moved to its nearest point (or replaced when far off).
+"""
+
+from __future__ import annotations
+
+import math
+
+from player.confidence import ConfidenceRule
+from player.geometry import DEG, angle_of, norm_angle, polar
+from player.params import Params
+from player.physics import apply_dash, turn_moment  # noqa: F401  (turn_moment used by skills)
+from player.sense import See, SenseBody
+
+NEVER = -10**9
+
+
+class Mobile:
+    """A moving object's estimate."""
+
+    __slots__ = ("pos", "vel", "seen", "body", "body_seen", "unum")
+
+    def __init__(self, unum: int = 0) -> None:
+        self.pos = 0j
+        self.vel = 0j
+        self.seen = NEVER
+        self.body: float | None = None
+        self.body_seen = NEVER
+        self.unum = unum
+
+
+def _feasible(pred_rel: complex, dist: float, dirg: float, q: float) -> complex:
+    """Nearest point to ``pred_rel`` consistent with a quantised (dist, global dir) observation."""
+    lo = max(0.0, (dist - 0.05) * math.exp(-q / 2))
+    hi = (dist + 0.05) * math.exp(q / 2)
+    d = abs(pred_rel)
+    obs = polar(dist, dirg)
+    if d == 0.0 or abs(pred_rel - obs) > 2.0 * (hi - lo) + 0.05 * dist + 0.2:
+        return obs
+    d = min(max(d, lo), hi)
+    a = angle_of(pred_rel)
+    da = norm_angle(a - dirg)
+    if da > 0.5:
+        a = dirg + 0.5
+    elif da < -0.5:
+        a = dirg - 0.5
+    return polar(d, a)
+
+
+class WorldModel:
+    """Belief state of one player; updated from parsed messages, queried by skills and agents."""
+
+    def __init__(self, params: Params, team: str, n_mates: int, n_opps: int,
+                 rule: ConfidenceRule) -> None:
+        self.p = params
+        self.team = team
+        self.rule = rule
+        self.unum = 0
+        self.side = "l"
+        self.time = 0
+        self.pos = 0j
+        self.vel = 0j
+        self.body = 0.0
+        self.neck = 0.0
+        self.effort = 1.0
+        self.pos_var = 1e6
+        self.localized = NEVER
+        self.ball = Mobile()
+        self.mates = {u: Mobile(u) for u in range(1, n_mates + 1)}
+        self.opps = {u: Mobile(u) for u in range(1, n_opps + 1)}
+        self.new_episode = False
+        self.play_on = False
+        self.last_see = NEVER
+        self._dash = None     # (power, dir) sent this cycle
+        self._turn = 0.0
+        self._neck = 0.0
+        self._kick = 0j       # expected ball acceleration from my kick this cycle
+        self.set_thresholds()
+
+    # ------------------------------------------------------------------ confidence
+    def set_thresholds(self) -> None:
+        self.player_age = self.rule.max_age(self.rule.player_thr)
+        self.ball_age = self.rule.max_age(self.rule.ball_thr)
+
+    def conf(self, o: Mobile) -> float:
+        return self.rule.value(self.time - o.seen)
+
+    def player_ok(self, o: Mobile) -> bool:
+        return self.time - o.seen <= self.player_age
+
+    def ball_ok(self) -> bool:
+        return self.time - self.ball.seen <= self.ball_age
+
+    # ------------------------------------------------------------------ own commands
+    def note_commands(self, dash: tuple | None, turn: float, neck: float, kick: complex) -> None:
+        """Remember this cycle's commands so the next prediction includes their effect."""
+        self._dash = dash
+        self._turn = turn
+        self._neck = neck
+        self._kick = kick
+
+    # ------------------------------------------------------------------ prediction
+    def _advance(self, cycles: int) -> None:
+        p = self.p
+        for i in range(cycles):
+            if i == 0:
+                if self._turn:
+                    self.body = norm_angle(self.body + self._turn / (1.0 + p.inertia_moment * abs(self.vel)))
+                if self._neck:
+                    self.neck = max(p.minneckang, min(p.maxneckang, self.neck + self._neck))
+                if self._dash is not None:
+                    power, ddir = self._dash
+                    rate = 1.0 if ddir == 0 else (0.7 if abs(ddir) >= 180 else 0.4)
+                    self.vel = apply_dash(p, self.vel, self.body + ddir, power * rate, self.effort)
+                if self._kick:
+                    acc = self._kick
+                    if abs(acc) > p.ball_accel_max:
+                        acc *= p.ball_accel_max / abs(acc)
+                    v = self.ball.vel + acc
+                    if abs(v) > p.ball_speed_max:
+                        v *= p.ball_speed_max / abs(v)
+                    self.ball.vel = v
+            self.pos += self.vel
+            self.vel *= p.player_decay
+            self.pos_var += 0.003 + (0.1 * abs(self.vel)) ** 2
+            b = self.ball
+            b.pos += b.vel
+            b.vel *= p.ball_decay
+            for o in self.mates.values():
+                o.pos += o.vel
+                o.vel *= p.player_decay
+            for o in self.opps.values():
+                o.pos += o.vel
+                o.vel *= p.player_decay
+        self._dash = None
+        self._turn = self._neck = 0.0
+        self._kick = 0j
+
+    # ------------------------------------------------------------------ sensors
+    def on_sense_body(self, sb: SenseBody) -> None:
+        if sb.time > self.time:
+            self._advance(sb.time - self.time)
+            self.time = sb.time
+        elif sb.time < self.time:  # server restarted or reset its clock
+            self.time = sb.time
+        if abs(self.neck - sb.head_angle) >= 1.0:
+            self.neck = sb.head_angle
+        self.effort = sb.effort
+        self.vel = polar(sb.speed, self.body + self.neck + sb.speed_dir)
+
+    def on_see(self, s: See) -> None:
+        if s.time > self.time:  # a see before this cycle's sense_body (old clients)
+            self._advance(s.time - self.time)
+            self.time = s.time
+        self.last_see = s.time
+        self._localize(s)
+        head = self.body + self.neck
+        now = self.time
+        if s.ball is not None:
+            dist, d, dchg, dirchg, _close = s.ball
+            self._update_obj(self.ball, dist, head + d, dchg, dirchg, now, self.p.quantize_step)
+        if s.players:
+            self._update_players(s.players, head, now)
+
+    def _update_obj(self, o: Mobile, dist: float, dirg: float, dchg, dirchg, now: int,
+                    q: float) -> None:
+        fresh = now - o.seen <= 3
+        rel = _feasible(o.pos - self.pos, dist, dirg, q) if fresh else polar(dist, dirg)
+        newpos = self.pos + rel
+        if dchg is not None:
+            e = polar(1.0, dirg)
+            obs_v = self.vel + e * complex(dchg, dirchg * DEG * dist)
+            if fresh:
+                tol = 0.012 * dist + 0.03
+                dv = obs_v - o.vel
+                o.vel = obs_v if abs(dv) > 2 * tol else o.vel + 0.5 * dv
+            else:
+                o.vel = obs_v
+        elif fresh and now > o.seen:
+            jump = newpos - o.pos
+            if abs(jump) > 0.3 * (now - o.seen) + 0.1 * dist:
+                o.vel = jump / (now - o.seen) * (self.p.ball_decay if o is self.ball else 0.0)
+        elif not fresh:
+            o.vel = 0j
+        o.pos = newpos
+        o.seen = now
+
+    def _update_players(self, seen: list, head: float, now: int) -> None:
+        taken = set()
+        q = self.p.quantize_step
+        pending = []
+        for sp in seen:
+            if sp.team is not None and sp.unum:
+                table = self.mates if sp.team == self.team else self.opps
+                o = table.get(sp.unum)
+                if o is None or (sp.team == self.team and sp.unum == self.unum):
+                    continue
+                taken.add(id(o))
+                self._update_obj(o, sp.dist, head + sp.dir, sp.dist_chg, sp.dir_chg, now, q)
+                if sp.body is not None:
+                    o.body = norm_angle(head + sp.body)
+                    o.body_seen = now
+            else:
+                pending.append(sp)
+        for sp in pending:
+            pos = self.pos + polar(sp.dist, head + sp.dir)
+            if sp.team is None:
+                cands = [o for o in self.mates.values() if o.unum != self.unum]
+                cands += list(self.opps.values())
+            else:
+                table = self.mates if sp.team == self.team else self.opps
+                cands = [o for o in table.values() if not (table is self.mates and o.unum == self.unum)]
+            best = None
+            bestd = 1e9
+            for o in cands:
+                if id(o) in taken:
+                    continue
+                d = abs(o.pos - pos) if o.seen > NEVER else 50.0 + o.unum
+                if d < bestd:
+                    best, bestd = o, d
+            if best is None or (sp.team is None and bestd > 5.0):
+                continue
+            taken.add(id(best))
+            self._update_obj(best, sp.dist, head + sp.dir, None, None, now, q)
+
+    def _localize(self, s: See) -> None:
+        """Position and head direction from the seen flags (weighted 2-D Procrustes fit)."""
+        fl = s.flags
+        if not fl:
+            return
+        head_pred = self.body + self.neck
+        sw = 0.0
+        lc = 0j
+        fc = 0j
+        pts = []
+        for pos, d, a in fl:
+            w = 1.0 / (0.005 * d + 0.02) ** 2
+            lp = polar(d, a)
+            pts.append((w, lp, pos))
+            sw += w
+            lc += w * lp
+            fc += w * pos
+        lc /= sw
+        fc /= sw
+        head = head_pred
+        if len(pts) >= 2:
+            s_ = 0j
+            spread = 0.0
+            for w, lp, pos in pts:
+                dl = lp - lc
+                s_ += w * dl.conjugate() * (pos - fc)
+                spread += w * abs(dl) ** 2
+            if spread / sw > 4.0 and s_ != 0:
+                head = angle_of(s_)
+        obs = fc - polar(1.0, head) * lc
+        var_obs = 1.0 / sw
+        if abs(obs - self.pos) > 1.0 or self.pos_var > 1e3:
+            self.pos = obs
+            self.pos_var = var_obs
+        else:
+            k = self.pos_var / (self.pos_var + var_obs)
+            self.pos += k * (obs - self.pos)
+            self.pos_var = (1 - k) * self.pos_var
+        self.body = norm_angle(head - self.neck)
+        self.localized = s.time
+
+    # ------------------------------------------------------------------ referee
+    def on_referee(self, text: str) -> None:
+        if text.startswith("training"):
+            self.reset_episode()
+        elif text == "play_on":
+            self.play_on = True
+
+    def reset_episode(self) -> None:
+        """Everything was moved by the referee: forget it (keepaway-players.md 2.5)."""
+        self.new_episode = True
+        self.ball.seen = NEVER
+        self.ball.vel = 0j
+        for o in (*self.mates.values(), *self.opps.values()):
+            o.seen = NEVER
+            o.body_seen = NEVER
+            o.vel = 0j
+        self.vel = 0j
+        self.pos_var = 1e6
+
+    # ------------------------------------------------------------------ queries
+    def next_pos(self) -> complex:
+        return self.pos + self.vel
+
+    def ball_rel(self) -> complex:
+        return self.ball.pos - self.pos
+
+    def kickable(self) -> bool:
+        return self.ball_ok() and abs(self.ball.pos - self.pos) < self.p.kickable_area
+
+    def usable_mates(self) -> list[Mobile]:
+        return [o for o in self.mates.values() if o.unum != self.unum and self.player_ok(o)]
+
+    def usable_opps(self) -> list[Mobile]:
+        return [o for o in self.opps.values() if self.player_ok(o)]
