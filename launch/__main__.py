@@ -1,0 +1,118 @@
+"""``python -m launch [options]``: run an experiment;
+``python -m launch plot RUN [RUN ...]``: learning curves of several trials and the histogram;
+``python -m launch bench-policies [options]``: measure the benchmark keeper policies."""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import sys
+from pathlib import Path
+
+from launch import benchmarks, plots
+from launch.kwy import read_kwy
+from launch.options import add_run_arguments, finish
+
+
+def run_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m launch",
+        description="Start a keepaway experiment (server, coach, keepers, takers), watch it, and "
+                    "leave a run directory. Subcommands: 'plot RUN...', 'bench-policies'.")
+    add_run_arguments(p)
+    return p
+
+
+def cmd_run(argv: list[str]) -> int:
+    from launch.run import execute
+    return execute(finish(run_parser().parse_args(argv)))
+
+
+def cmd_bench_policies(argv: list[str]) -> int:
+    from launch.run import execute
+    p = argparse.ArgumentParser(
+        prog="python -m launch bench-policies",
+        description="Run the benchmark keeper policies (Random, Always Hold, Hand-coded) without "
+                    "learning for one configuration and store their mean episode lengths where "
+                    "plots find them (<runs>/benchmarks/<key>.json).")
+    add_run_arguments(p)
+    p.add_argument("--policies", nargs="+", choices=benchmarks.BENCH_POLICIES,
+                   default=list(benchmarks.BENCH_POLICIES))
+    p.add_argument("--runs-root", type=Path, default=Path("runs"))
+    p.set_defaults(episodes=1000)
+    base = p.parse_args(argv)
+    if base.sim_hours is not None:
+        base.episodes = None
+    key = benchmarks.bench_key(base.keepers, base.takers, base.field, base.taker_policy, base.synch)
+    status = 0
+    for i, policy in enumerate(base.policies):
+        a = copy.deepcopy(base)
+        a.keeper_policy, a.learn = policy, False
+        a.run_dir = base.run_dir / policy if base.run_dir else base.runs_root / "benchmarks" / key / policy
+        if a.seed is not None:
+            a.seed += 1000 * i
+        finish(a)
+        if (a.run_dir / "keepaway.kwy").exists():
+            (a.run_dir / "keepaway.kwy").unlink()  # a fresh measurement, not a continuation
+        status = execute(a)
+        log = read_kwy(a.run_dir / "keepaway.kwy")
+        figures = benchmarks.summarize(log.durations)
+        figures["run_dir"] = str(a.run_dir)
+        path = benchmarks.store(base.runs_root, key, policy, figures)
+        print(f"bench-policies: {benchmarks.LABELS[policy]}: {figures['mean_s']:.2f} s "
+              f"± {figures['ci95_s']:.2f} (95%) over {figures['episodes']} episodes -> {path}",
+              flush=True)
+        if status != 0:
+            break
+    return status
+
+
+def cmd_plot(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(
+        prog="python -m launch plot",
+        description="Draw the learning curves of several runs in one figure (like the paper's "
+                    "Figures 10 and 12, with the benchmark policies when measured) and the "
+                    "episode-length histogram (Figure 9).")
+    p.add_argument("runs", nargs="+", type=Path, help="run directories")
+    p.add_argument("--out", type=Path, help="curves figure (default <parent of first run>/curves.png)")
+    p.add_argument("--hist", type=Path, help="histogram (default <parent of first run>/histogram.png)")
+    p.add_argument("--runs-root", type=Path, help="where benchmarks/ is (default the first run's parent)")
+    p.add_argument("--title")
+    a = p.parse_args(argv)
+    missing = [r for r in a.runs if not (r / "keepaway.kwy").exists()]
+    if missing:
+        print(f"plot: no keepaway.kwy in {', '.join(map(str, missing))}", file=sys.stderr)
+        return 2
+    if not plots.have_matplotlib():
+        print("plot: matplotlib is not installed (pip install -e '.[plot]')", file=sys.stderr)
+        return 2
+    parent = a.runs[0].resolve().parent
+    root = a.runs_root or parent
+    key = benchmarks.key_of_run(a.runs[0])
+    bench = benchmarks.load(root, key) if key else {}
+    out = a.out or parent / "curves.png"
+    plots.learning_curves(list(a.runs), out, bench, a.title)
+    series: dict[str, list[int]] = {}
+    for policy, fig in bench.items():
+        rd = Path(fig.get("run_dir", ""))
+        if (rd / "keepaway.kwy").exists():
+            series[benchmarks.LABELS.get(policy, policy)] = list(read_kwy(rd / "keepaway.kwy").durations)
+    for r in a.runs:
+        series[f"{r.name} (last 1000)"] = list(read_kwy(r / "keepaway.kwy").durations[-1000:])
+    hist = a.hist or parent / "histogram.png"
+    plots.histograms(series, hist, title=a.title)
+    print(f"plot: wrote {out} and {hist}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "plot":
+        return cmd_plot(argv[1:])
+    if argv and argv[0] == "bench-policies":
+        return cmd_bench_policies(argv[1:])
+    return cmd_run(argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

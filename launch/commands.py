@@ -1,0 +1,67 @@
+"""The command line of every process of a run, built from the run's options.
+
+One place decides what each child is told; config.toml records the result verbatim.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from launch.options import LAUNCHER_SERVER_PARAMS
+
+
+def server_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
+    p = args.port
+    params = dict(LAUNCHER_SERVER_PARAMS)
+    params.update({
+        "synch_mode": "true" if args.synch else "false",
+        "port": str(p), "coach_port": str(p + 1), "olcoach_port": str(p + 2),
+        # players read the region from server_param even though our coach referees it
+        "keepaway_length": f"{args.field:g}", "keepaway_width": f"{args.field:g}",
+        "game_logging": "true" if args.game_log else "false",
+        "text_logging": "false",
+    })
+    if args.game_log:
+        params.update({"game_log_dir": str(run_dir), "game_log_fixed": "true",
+                       "game_log_fixed_name": "game", "game_log_compression": "0"})
+    for a in args.server_arg:
+        k, _, v = a.partition("=")
+        params[k.removeprefix("server::")] = v
+    return [sys.executable, "-m", "server", *(f"server::{k}={v}" for k, v in params.items()),
+            "--host", args.host, "--seed", str(args.seed)]
+
+
+def coach_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
+    return [sys.executable, "-m", "coach", "--keepers", str(args.keepers),
+            "--takers", str(args.takers), "--field", f"{args.field:g}",
+            "--log", str(run_dir / "keepaway.kwy"), "--host", _client_host(args),
+            "--port", str(args.port + 1), "--seed", str(args.seed + 1)]
+
+
+def weights_path(run_dir: Path, unum: int) -> Path:
+    return run_dir / "weights" / f"keeper-{unum}.w"
+
+
+def keeper_argv(args: argparse.Namespace, run_dir: Path, unum: int) -> list[str]:
+    argv = [sys.executable, "-m", "player.keeper", "--host", _client_host(args),
+            "--port", str(args.port), "--keepers", str(args.keepers),
+            "--takers", str(args.takers), "--field", f"{args.field:g}",
+            "--policy", args.keeper_policy, "--seed", str(args.seed + 100 + unum)]
+    if args.keeper_policy == "learned":
+        argv += ["--weights", str(weights_path(run_dir, unum)),
+                 "--learn" if args.learn else "--no-learn", "--learner", args.learner]
+    return argv + list(args.keeper_arg)
+
+
+def taker_argv(args: argparse.Namespace, unum: int) -> list[str]:
+    return [sys.executable, "-m", "player.taker", "--host", _client_host(args),
+            "--port", str(args.port), "--keepers", str(args.keepers),
+            "--takers", str(args.takers), "--field", f"{args.field:g}",
+            "--policy", args.taker_policy, "--seed", str(args.seed + 200 + unum)]
+
+
+def _client_host(args: argparse.Namespace) -> str:
+    """Where our own clients reach the server (a wildcard bind is reached on loopback)."""
+    return "127.0.0.1" if args.host in ("0.0.0.0", "", "::") else args.host

@@ -1,0 +1,83 @@
+"""Figures like the paper's: learning curves (Figures 10 and 12) and episode-length histograms
+(Figure 9). matplotlib is optional (the ``plot`` extra); without it nothing is drawn."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from launch import benchmarks
+from launch.curve import curve
+from launch.kwy import CYCLE_SECONDS, read_kwy
+
+
+def _pyplot():
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    return plt
+
+
+def have_matplotlib() -> bool:
+    return _pyplot() is not None
+
+
+def learning_curves(run_dirs: list[Path], out: Path, bench: dict[str, dict] | None = None,
+                    title: str | None = None) -> bool:
+    """One line per trial against simulated hours, benchmark policies as horizontal lines."""
+    plt = _pyplot()
+    if plt is None:
+        return False
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    xmax = 0.0
+    for rd in run_dirs:
+        log = read_kwy(rd / "keepaway.kwy")
+        _, hours, mean, w = curve(log.durations)
+        if len(hours):
+            ax.plot(hours, mean, lw=1.2, label=f"{rd.name} (window {w})")
+            xmax = max(xmax, float(hours[-1]))
+    for policy, fig_ in sorted((bench or {}).items()):
+        if fig_.get("episodes"):
+            ax.axhline(fig_["mean_s"], ls="--", lw=1, color="0.4")
+            ax.annotate(f"{benchmarks.LABELS.get(policy, policy)} {fig_['mean_s']:.1f} s",
+                        (0.01, fig_["mean_s"]), xycoords=("axes fraction", "data"),
+                        va="bottom", fontsize=8, color="0.3")
+    ax.set_xlabel("Training Time (simulated hours)")
+    ax.set_ylabel("Episode Duration (seconds)")
+    ax.set_xlim(left=0, right=max(xmax, 1e-3) * 1.02)
+    ax.set_title(title or "Keepaway learning curves")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="lower right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return True
+
+
+def histograms(series: dict[str, list[int]], out: Path, bin_s: float = 1.0,
+               title: str | None = None) -> bool:
+    """Episode-length histograms, one outline per policy or run (durations in cycles)."""
+    plt = _pyplot()
+    if plt is None:
+        return False
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    top = max((max(d) for d in series.values() if len(d)), default=10) * CYCLE_SECONDS
+    bins = np.arange(0.0, top + bin_s, bin_s)
+    for label, d in series.items():
+        if len(d):
+            x = np.asarray(d, dtype=float) * CYCLE_SECONDS
+            ax.hist(x, bins=bins, histtype="step", lw=1.4,
+                    label=f"{label} (mean {x.mean():.1f} s, n={len(x)})")
+    ax.set_xlabel("Episode Duration (seconds)")
+    ax.set_ylabel("Episodes")
+    ax.set_title(title or "Episode lengths")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return True
