@@ -209,9 +209,9 @@ def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) 
         s = (f'((p "{p.team}" {p.unum}{" goalie" if p.goalie else ""}) {g(p.x)} {g(p.y)} '
              f"{g(p.vx)} {g(p.vy)} {body} {neck}")
         if with_extras:
-            if p.arm_expires > 0:
+            if p.pointing:
                 s += " %d" % round(math.degrees(math.atan2(p.arm_ty - p.y, p.arm_tx - p.x)))
-            if p.tackle_expires > 0:
+            if p.tackling:
                 s += " t"
             elif kicked and p.kicked:
                 s += " k"

@@ -1,0 +1,225 @@
+"""Monitors on the player port (spec 11.1-11.2): ``(dispinit version 3|4|5)``, the per-cycle
+``show`` message and the commands a monitor sends.
+
+How ``server.network`` uses it:
+
+* A datagram on port 6000 from a new address: if ``is_dispinit(data)``,
+  ``accept_monitor(world, data, n_monitors)`` -> ``(Monitor | None, replies)`` (replies from
+  the new socket when a Monitor is returned, else from 6000); otherwise it is a player init.
+* Every step (including before_kick_off): ``monitor.show(world)`` for each monitor.
+* A datagram on a monitor's own socket: ``monitor.handle(world, data)`` -> replies;
+  afterwards drop the monitor if ``monitor.closed`` (``(dispbye)``).
+
+The player layout of the show message is shared with the game log (``server.gamelog``):
+``player_items(world, version)``.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import TYPE_CHECKING
+
+from protocol.params import MONITOR_VERSION
+from server.see_math import quantize
+from server.trainer import (ball_pos_info, call_foul, do_move, drop_ball, kick_off, move_player,
+                            set_play_mode)
+from server.world import PLAY_MODE_ID
+
+if TYPE_CHECKING:  # pragma: no cover
+    from server.world import World
+
+SHOWINFO_SCALE = 16.0
+"""Monitor coordinates in dispfoul/dispplayer are metres times this."""
+
+MONITOR_VERSIONS = (3, 4, 5)
+
+_DISPINIT = re.compile(rb"\s*\(\s*dispinit(?:\s+version\s+([+-]?\d+(?:\.\d*)?))?\s*\)")
+_DISPFOUL = re.compile(r"\s*\(\s*dispfoul\s+([+-]?\d+)\s+([+-]?\d+)\s+([+-]?\d+)\s*\)")
+_DISPPLAYER = re.compile(r"\s*\(\s*dispplayer" + r"\s+([+-]?\d+)" * 5 + r"\s*\)")
+_DISPDISCARD = re.compile(r"\s*\(\s*dispdiscard\s+([+-]?\d+)\s+([+-]?\d+)\s*\)")
+_DISPCARD = re.compile(r"\s*\(\s*dispcard\s+([+-]?\d+)\s+([+-]?\d+)\s+([^)]{1,7})\s*\)")
+_COMPRESSION = re.compile(r"\s*\(\s*compression\s+([+-]?\d+)\s*\)")
+_CHANGE_MODE = re.compile(r"\s*\(\s*change_mode\s+([-0-9a-zA-Z.+*/?<>_]{1,127})\s*\)")
+_SIDES = {1: "l", -1: "r"}
+
+
+def _q(v: float) -> str:
+    return "%g" % quantize(v, 0.0001)
+
+
+def _qd(v: float) -> str:
+    return "%g" % quantize(v, 0.001)
+
+
+def player_items(world: "World", version: int) -> str:
+    """The 22 ``((SIDE UNUM) TYPE STATE X Y ...)`` items, in the v3, v4 or v5 layout."""
+    out = []
+    for p in world.players:
+        s = (f" (({p.side} {p.unum}) {p.type_id} {hex(p.state) if p.state else 0}"
+             f" {_q(p.x)} {_q(p.y)} {_q(p.vx)} {_q(p.vy)} {_qd(p.body)} {_qd(p.neck)}")
+        if p.pointing:
+            s += f" {_q(p.arm_tx)} {_q(p.arm_ty)}"
+        s += f" (v {'h' if p.view_quality == 'high' else 'l'} {_qd(p.visible_angle)})"
+        if version >= 5:
+            s += f" (fp {_q(p.focus_dist)} {_q(p.focus_dir)})"
+        s += f" (s {p.stamina:g} {p.effort:g} {p.recovery:g}"
+        s += f" {p.capacity:g})" if version >= 4 else ")"
+        if p.enabled and p.attention_side:
+            s += f" (f {p.attention_side} {p.attention_unum})"
+        s += (f" (c {p.kick_count} {p.dash_count} {p.turn_count} {p.catch_count} {p.move_count}"
+              f" {p.turn_neck_count} {p.change_view_count} {p.say_count} {p.tackle_count}"
+              f" {p.pointto_count} {p.attentionto_count}")
+        s += f" {p.change_focus_count}))" if version >= 5 else "))"
+        out.append(s)
+    return "".join(out)
+
+
+def ball_item(world: "World") -> str:
+    b = world.ball
+    return f" ((b) {_q(b.x)} {_q(b.y)} {_q(b.vx)} {_q(b.vy)})"
+
+
+def team_fields(world: "World") -> str:
+    """``LNAME RNAME LSCORE RSCORE`` (``null`` for a missing team)."""
+    return f"{world.team_l or 'null'} {world.team_r or 'null'} {world.score_l} {world.score_r}"
+
+
+def show_message(world: "World", version: int) -> bytes:
+    """The monitor ``show`` datagram of the current cycle."""
+    text = (f"(show {world.time} (pm {PLAY_MODE_ID.get(world.play_mode, 0)}) (tm {team_fields(world)})"
+            + ball_item(world) + player_items(world, version) + ")")
+    return text.encode("latin-1") + b"\0"
+
+
+def board_message(world: "World", text: str) -> bytes:
+    """A message-board line ``(msg TIME 1 "TEXT")``."""
+    return f'(msg {world.time} 1 "{text}")'.encode("latin-1") + b"\0"
+
+
+_IS_DISPINIT = re.compile(rb"\s*\(\s*dispinit\b")
+
+
+def is_dispinit(data: bytes) -> bool:
+    """Whether a datagram on the player port is a monitor's init (tried before player init)."""
+    return _IS_DISPINIT.match(data) is not None
+
+
+def accept_monitor(world: "World", data: bytes, n_monitors: int) -> tuple["Monitor | None", list[bytes]]:
+    """A ``(dispinit ...)`` from a new address: a Monitor and its parameter messages, or an error."""
+    m = _DISPINIT.match(data.split(b"\0", 1)[0])
+    version = 1
+    if m is None:
+        return None, [b"(error illegal_command_form)\0"]
+    if m.group(1) is not None:
+        version = int(float(m.group(1)))
+    max_monitors = world.sp.max_monitors
+    if 0 < max_monitors <= n_monitors:
+        return None, [b"(error no_more_monitor)\0"]
+    if version not in MONITOR_VERSIONS:
+        # Versions 1, 2 (binary structs) and -1 (JSON) are not implemented.
+        return None, [b"(error illegal_client_version)\0"]
+    mon = Monitor(version)
+    return mon, mon.init_messages(world)
+
+
+class Monitor:
+    """One connected monitor; its ``show`` message is rebuilt only when the time or the
+    stoppage time changes, as rcssserver caches it."""
+
+    __slots__ = ("version", "closed", "_key", "_show")
+
+    def __init__(self, version: int) -> None:
+        self.version = version
+        self.closed = False
+        self._key: tuple[int, int] | None = None
+        self._show = b""
+
+    def init_messages(self, world: "World") -> list[bytes]:
+        return ([world.sp.format(MONITOR_VERSION), world.pp.format(MONITOR_VERSION)]
+                + [t.format(MONITOR_VERSION) for t in world.types])
+
+    def show(self, world: "World") -> bytes:
+        key = (world.time, world.stoppage)
+        if key != self._key:
+            self._key = key
+            self._show = show_message(world, self.version)
+        return self._show
+
+    def handle(self, world: "World", data: bytes) -> list[bytes]:
+        """One datagram from the monitor (``Monitor::parseCommand``)."""
+        end = data.find(b"\0")
+        text = (data if end < 0 else data[:end]).decode("latin-1").rstrip("\n")
+        err = [board_message(world, "(error illegal_command_form)")]
+        if text == "(dispbye)":
+            self.closed = True
+            return []
+        if text == "(dispstart)":
+            kick_off(world)
+            return []
+        if text.startswith("(dispplayer"):
+            m = _DISPPLAYER.match(text)
+            if not m:
+                return err
+            side, unum, x, y, a = (int(v) for v in m.groups())
+            move_player(world, _SIDES.get(side), unum, x / SHOWINFO_SCALE, y / SHOWINFO_SCALE,
+                        float(a), (0.0, 0.0))
+            return []
+        if text.startswith("(dispdiscard"):
+            m = _DISPDISCARD.match(text)
+            if not m:
+                return err
+            side, unum = int(m.group(1)), int(m.group(2))
+            if side in _SIDES and 1 <= unum <= 11:
+                p = world.player(_SIDES[side], unum)
+                if p.enabled:
+                    p.enabled = False
+                    p.x, p.y = p.parking_spot()
+            return []
+        if text.startswith("(compression"):
+            if not _COMPRESSION.match(text):
+                return err
+            return [board_message(world, "(warning compression_unsupported)")]
+        if text.startswith("(dispfoul"):
+            m = _DISPFOUL.match(text)
+            if not m:
+                return err
+            x, y, side = int(m.group(1)) / SHOWINFO_SCALE, int(m.group(2)) / SHOWINFO_SCALE, int(m.group(3))
+            if side == 0:
+                drop_ball(world, x, y)
+            elif side in _SIDES:
+                call_foul(world, _SIDES[side], x, y)
+            return []
+        if text.startswith("(dispcard"):
+            m = _DISPCARD.match(text)
+            if not m or m.group(3) not in ("yellow", "red"):
+                return err
+            side, unum = int(m.group(1)), int(m.group(2))
+            if side in _SIDES and 1 <= unum <= 11:
+                world.player(_SIDES[side], unum).card = m.group(3)
+            return []
+        if world.sp.coach or world.sp.coach_w_referee:
+            return self._trainer_command(world, text) or err
+        return err
+
+    @staticmethod
+    def _trainer_command(world: "World", text: str) -> list[bytes] | None:
+        """The trainer commands a monitor may send in coach mode (answers on the board)."""
+        if text.startswith("(start)"):
+            kick_off(world)
+            return [board_message(world, "(ok start)")]
+        if text.startswith("(change_mode"):
+            m = _CHANGE_MODE.match(text)
+            if not m:
+                return None
+            if m.group(1) not in PLAY_MODE_ID:
+                return [board_message(world, "(error illegal_mode)")]
+            set_play_mode(world, m.group(1))
+            return [board_message(world, "(ok change_mode)")]
+        if text.startswith("(move"):
+            return [board_message(world, do_move(world, text))]
+        if text.startswith("(recover"):
+            world.recover_all()
+            return [board_message(world, "(ok recover)")]
+        if text.startswith("(check_ball"):
+            return [board_message(world, f"(ok check_ball {world.time} {ball_pos_info(world)})")]
+        return None
