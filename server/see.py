@@ -1,0 +1,415 @@
+"""The player's visual sensor: ``see_message(world, player, rng) -> bytes`` (spec 5.2-5.4).
+
+A faithful re-implementation of rcssserver 19's ``VisualSenderPlayerV1..V18`` with the default
+``QuantizeObservation`` noise model (and ``GaussianObservation`` after ``(gaussian_see)``):
+
+* objects in rcssserver's order: flags and goals (landmark table order; the outer ``t/b/l/r``
+  flags only for clients >= v4), the ball, the other enabled players (l1..l11, r1..r11), lines
+  (``l r t b`` order, at most one from inside the pitch and two from outside);
+* an object is seen when ``|direction from the head| < view_angle / 2`` and its true distance is
+  below the type's ``*_max_observation_length``; otherwise, within ``visible_distance`` (3 m, all
+  around) it comes with the capital close name ``(F) (G) (B) (P)`` and distance/direction only;
+* distances are log-quantised (``quantize_step`` 0.1 for ball and players, ``quantize_step_l``
+  0.01 for landmarks and lines) and rounded to 0.1; directions are degrees relative to the head,
+  ``rint`` for v7+, truncated before;
+* random leaving-out (a Bernoulli draw on ``rng.random()`` per object, in message order):
+  DIST_CHG/DIR_CHG of flags and ball between 20 and 40 m, a player's team between 40 and 60 m
+  (v18+: the type's team_far/too_far, 125.096 by default, i.e. never) and otherwise his number
+  between 20 and 40 m; the velocity fields, body and head directions of a player only come with
+  his number;
+* fields by version: v4 body direction, v5 head direction, v8 pointing direction (normal noise,
+  ``rng.gauss``) and ``t`` (tackling), v13 ``k`` (kicked this cycle) instead of ``t``; v6+ short
+  names, v1-v5 long names; low quality (timer mode only) sends directions only;
+* v18+: the focus point (``change_focus``) enters the noisy distance.
+
+``rng`` is a ``random.Random`` (the core passes ``world.rng_see``).  The observer's view mode is
+read from ``Player.view_width/view_quality/synch_see``; ``server.see_timing`` says when a see is
+due.  Everything is computed from the committed state of the last step (``x, y, vx, vy, body,
+neck``); view width and quality are those in force when the message is built.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from protocol.landmarks import FLAGS, LINES, PITCH_LENGTH, PITCH_WIDTH
+from server.see_math import (
+    DEG2RAD, EPS, PI, RAD2DEG, TWO_PI, SelfFocusDist, itext, noisy_dist, normalize_angle,
+    quantize,
+)
+from server.see_timing import view_angle
+
+_sqrt = math.sqrt
+_atan2 = math.atan2
+_log = math.log
+_exp = math.exp
+_fmod = math.fmod
+_HALF_PI = PI * 0.5
+_HALF_LEN = PITCH_LENGTH * 0.5
+_HALF_WID = PITCH_WIDTH * 0.5
+
+# Fixed thresholds rcssserver uses for clients before v18 (Player::Player).
+_OLD_UNUM_FAR, _OLD_UNUM_TOO_FAR = 20.0, 40.0
+_OLD_TEAM_FAR, _OLD_TEAM_TOO_FAR = 40.0, 60.0
+_POINT_MIN_NOISE = 2.5 * DEG2RAD * 0.5
+
+
+class _Names:
+    """Object names for one naming generation (v6+ short, v1-v5 long)."""
+
+    __slots__ = ("flags", "flag_close", "ball", "ball_close", "player_close", "lines",
+                 "too_far", "far_fmt", "full_fmt", "goalie")
+
+    def __init__(self, short: bool) -> None:
+        if short:
+            self.flags = tuple(f"({f.name})" for f in FLAGS)
+            self.flag_close = tuple("(G)" if f.name[0] == "g" else "(F)" for f in FLAGS)
+            self.ball, self.ball_close, self.player_close = "(b)", "(B)", "(P)"
+            self.lines = tuple(f"({ln.name})" for ln in LINES)
+            self.too_far, self.far_fmt, self.full_fmt = "(p)", '(p "%s")', '(p "%s" %d%s)'
+            self.goalie = " goalie"
+        else:
+            self.flags = tuple(f"({f.long_name})" for f in FLAGS)
+            self.flag_close = tuple("(Goal)" if f.name[0] == "g" else "(Flag)" for f in FLAGS)
+            self.ball, self.ball_close, self.player_close = "(ball)", "(Ball)", "(Player)"
+            self.lines = tuple(f"({ln.long_name})" for ln in LINES)
+            self.too_far, self.far_fmt, self.full_fmt = "(player)", "(player %s)", "(player %s %d%s)"
+            self.goalie = ""
+
+
+_SHORT = _Names(True)
+_LONG = _Names(False)
+_FLAG_XY = tuple((f.x, f.y, f.version) for f in FLAGS)
+_LAND_CACHE: dict[float, SelfFocusDist] = {}
+_OBJ_CACHE: dict[float, SelfFocusDist] = {}
+
+
+def _memo(cache: dict[float, SelfFocusDist], q: float) -> SelfFocusDist:
+    m = cache.get(q)
+    if m is None:
+        m = cache[q] = SelfFocusDist(q)
+    return m
+
+
+def _prob(d: float, far: float, too_far: float) -> float:
+    """Probability of leaving a field out at noisy distance ``d`` (C++ division semantics)."""
+    den = too_far - far
+    num = d - far
+    if den == 0.0:
+        return math.inf if num > 0 else (-math.inf if num < 0 else math.nan)
+    return num / den
+
+
+def _omit(prob: float, rng: Any) -> bool:
+    """rcssserver's ``decide``: >= 1 always, <= 0 never, else a Bernoulli draw."""
+    if prob >= 1.0:
+        return True
+    if prob <= 0.0 or prob != prob:
+        return False
+    return rng.random() < prob
+
+
+def _chg(ovx: float, ovy: float, dx: float, dy: float, d: float, noisy: float,
+         gaussian: bool) -> str:
+    """`` DIST_CHG DIR_CHG`` of an object with velocity relative to the observer (ovx, ovy)."""
+    if d == 0.0:
+        return " 0 0"
+    ex = dx / d
+    ey = dy / d
+    dist_chg = ovx * ex + ovy * ey
+    dir_chg = (ovy * ex - ovx * ey) / d * RAD2DEG
+    dir_chg = 0.0 if dir_chg == 0.0 else quantize(dir_chg, 0.1)
+    if gaussian:
+        dist_chg = quantize(dist_chg * (noisy / d), 0.01)
+    else:
+        dist_chg = noisy * quantize(dist_chg / d, 0.02)
+    return " %g %g" % (dist_chg, dir_chg)
+
+
+class _Observer:
+    """Per-message constants of the observing player."""
+
+    __slots__ = ("x", "y", "vx", "vy", "body", "head", "half", "rnd", "high", "version",
+                 "names", "fx", "fy", "self_focus", "gauss", "land_q", "obj_q", "land_memo",
+                 "obj_memo", "vis_dist", "land_max", "ball_max", "player_max", "flag_far",
+                 "flag_too", "ball_far", "ball_too", "unum_far", "unum_too", "team_far",
+                 "team_too", "side", "pt", "land_rate", "land_frate", "obj_rate", "obj_frate")
+
+    def __init__(self, sp: Any, p: Any) -> None:
+        self.x, self.y, self.vx, self.vy = p.x, p.y, p.vx, p.vy
+        body = p.body * DEG2RAD
+        self.body = body
+        self.head = p.neck * DEG2RAD
+        self.half = view_angle(sp, p) * 0.5
+        self.version = v = p.version
+        self.rnd = v >= 7.0
+        self.high = p.view_quality == "high"
+        self.names = _SHORT if v >= 6.0 else _LONG
+        self.side = p.side
+        pt = p.ptype
+        self.pt = pt
+        self.gauss = bool(p.gaussian_see)
+        self.land_q = sp.quantize_step_l
+        self.obj_q = sp.quantize_step
+        self.land_memo = _memo(_LAND_CACHE, self.land_q)
+        self.obj_memo = _memo(_OBJ_CACHE, self.obj_q)
+        self.vis_dist = sp.visible_distance
+        self.land_max = pt.flag_max_observation_length
+        self.ball_max = pt.ball_max_observation_length
+        self.player_max = pt.player_max_observation_length
+        self.land_rate, self.land_frate = pt.land_dist_noise_rate, pt.land_focus_dist_noise_rate
+        self.obj_rate, self.obj_frate = pt.dist_noise_rate, pt.focus_dist_noise_rate
+        if v >= 18.0:
+            self.flag_far, self.flag_too = pt.flag_chg_far_length, pt.flag_chg_too_far_length
+            self.ball_far, self.ball_too = pt.ball_vel_far_length, pt.ball_vel_too_far_length
+            self.unum_far, self.unum_too = pt.unum_far_length, pt.unum_too_far_length
+            self.team_far, self.team_too = pt.team_far_length, pt.team_too_far_length
+            fd = p.focus_dist
+            self.self_focus = fd == 0.0
+            if self.self_focus:
+                self.fx, self.fy = p.x, p.y
+            else:
+                a = normalize_angle(body + self.head + p.focus_dir * DEG2RAD)
+                self.fx = p.x + fd * math.cos(a)
+                self.fy = p.y + fd * math.sin(a)
+        else:
+            self.flag_far = self.ball_far = self.unum_far = _OLD_UNUM_FAR
+            self.flag_too = self.ball_too = self.unum_too = _OLD_UNUM_TOO_FAR
+            self.team_far, self.team_too = _OLD_TEAM_FAR, _OLD_TEAM_TOO_FAR
+            self.self_focus = True
+            self.fx, self.fy = p.x, p.y
+
+    def deg(self, rad: float) -> int:
+        return int(round(rad * RAD2DEG)) if self.rnd else int(rad * RAD2DEG)
+
+    def dist(self, ox: float, oy: float, d: float, landmark: bool, rng: Any) -> tuple[float, str]:
+        """Noisy distance of an object at (ox, oy), true distance d, and its text."""
+        if self.gauss:
+            f = _sqrt((ox - self.fx) ** 2 + (oy - self.fy) ** 2)
+            rate, frate = (self.land_rate, self.land_frate) if landmark else (self.obj_rate,
+                                                                              self.obj_frate)
+            v = rng.gauss(d, d * rate + f * frate)
+            v = v if v > 0.0 else 0.0
+            return v, "%g" % v
+        if self.self_focus:
+            return (self.land_memo if landmark else self.obj_memo).get(d)
+        f = _sqrt((ox - self.fx) ** 2 + (oy - self.fy) ** 2)
+        v = noisy_dist(d, f, self.land_q if landmark else self.obj_q)
+        return v, "%g" % v
+
+
+def _rel_dir(o: _Observer, dx: float, dy: float) -> float:
+    """Direction of (dx, dy) relative to the observer's head (rcssserver's ``calcRadDir``)."""
+    th = _atan2(dy, dx) if (dx != 0.0 or dy != 0.0) else 0.0
+    a = th - o.body
+    if a > TWO_PI or a < -TWO_PI:
+        a = _fmod(a, TWO_PI)
+    if a < -PI:
+        a += TWO_PI
+    elif a > PI:
+        a -= TWO_PI
+    a -= o.head
+    if a > TWO_PI or a < -TWO_PI:
+        a = _fmod(a, TWO_PI)
+    if a < -PI:
+        a += TWO_PI
+    elif a > PI:
+        a -= TWO_PI
+    return a
+
+
+def _flags(o: _Observer, out: list[str], rng: Any) -> None:
+    names = o.names
+    px, py = o.x, o.y
+    half, vmax, near = o.half, o.land_max, o.vis_dist
+    version, high = o.version, o.high
+    for i, (fx, fy, fver) in enumerate(_FLAG_XY):
+        if fver > version:
+            continue
+        dx = fx - px
+        dy = fy - py
+        d = _sqrt(dx * dx + dy * dy)
+        if d >= vmax and d > near:
+            continue
+        ang = _rel_dir(o, dx, dy)
+        seen = -half < ang < half and d < vmax
+        if not seen and d > near:
+            continue
+        if not high:
+            out.append(" (%s %s)" % (names.flags[i] if seen else names.flag_close[i],
+                                     itext(o.deg(ang))))
+            continue
+        noisy, ntext = o.dist(fx, fy, d, True, rng)
+        if not seen:
+            out.append(" (%s %s %s)" % (names.flag_close[i], ntext, itext(o.deg(ang))))
+        elif _omit(_prob(noisy, o.flag_far, o.flag_too), rng):
+            out.append(" (%s %s %s)" % (names.flags[i], ntext, itext(o.deg(ang))))
+        else:
+            out.append(" (%s %s %s%s)" % (names.flags[i], ntext, itext(o.deg(ang)),
+                                         _chg(0.0 - o.vx, 0.0 - o.vy, dx, dy, d, noisy, o.gauss)))
+
+
+def _ball(o: _Observer, ball: Any, out: list[str], rng: Any) -> None:
+    names = o.names
+    dx = ball.x - o.x
+    dy = ball.y - o.y
+    d = _sqrt(dx * dx + dy * dy)
+    ang = _rel_dir(o, dx, dy)
+    seen = -o.half < ang < o.half and d < o.ball_max
+    if not seen and d > o.vis_dist:
+        return
+    if not o.high:
+        out.append(" (%s %s)" % (names.ball if seen else names.ball_close, itext(o.deg(ang))))
+        return
+    noisy, ntext = o.dist(ball.x, ball.y, d, False, rng)
+    if not seen:
+        out.append(" (%s %s %s)" % (names.ball_close, ntext, itext(o.deg(ang))))
+    elif _omit(_prob(noisy, o.ball_far, o.ball_too), rng):
+        out.append(" (%s %s %s)" % (names.ball, ntext, itext(o.deg(ang))))
+    else:
+        out.append(" (%s %s %s%s)" % (names.ball, ntext, itext(o.deg(ang)),
+                                     _chg(ball.vx - o.vx, ball.vy - o.vy, dx, dy, d, noisy,
+                                          o.gauss)))
+
+
+def _team_name(o: _Observer, sp: Any, q: Any) -> str:
+    """The name the observer is shown (``fixed_teamname_l/r`` hides an opponent's real name)."""
+    if q.side != o.side:
+        fixed = sp.fixed_teamname_l if q.side == "l" else sp.fixed_teamname_r
+        if fixed:
+            return fixed
+    return q.team
+
+
+def _point_dir(o: _Observer, q: Any, d: float, rng: Any) -> str:
+    """`` POINT_DIR`` while ``q`` points (v8+), with rcssserver's distance-dependent noise."""
+    dx = q.arm_tx - q.x
+    dy = q.arm_ty - q.y
+    qhead = q.body * DEG2RAD + q.neck * DEG2RAD
+    rel = (_atan2(dy, dx) if (dx != 0.0 or dy != 0.0) else 0.0) - qhead
+    rel = _atan2(math.sin(rel), math.cos(rel))
+    direction = rel + q.neck * DEG2RAD + q.body * DEG2RAD - o.body - o.head
+    sigma = (d / o.pt.team_too_far_length) ** 4 * (PI - _POINT_MIN_NOISE) + _POINT_MIN_NOISE
+    return " " + itext(o.deg(normalize_angle(rng.gauss(direction, sigma))))
+
+
+def _state_flag(o: _Observer, q: Any) -> str:
+    """Trailing `` t`` (tackling, v8+) or `` k`` (kicked, v13+)."""
+    if q.tackle_expires > 0:
+        return " t"
+    if o.version >= 13.0 and q.kicked:
+        return " k"
+    return ""
+
+
+def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> None:
+    names = o.names
+    sp = world.sp
+    v = o.version
+    for q in world.players:
+        if q is me or not q.enabled:
+            continue
+        dx = q.x - o.x
+        dy = q.y - o.y
+        d = _sqrt(dx * dx + dy * dy)
+        ang = _rel_dir(o, dx, dy)
+        seen = -o.half < ang < o.half and d < o.player_max
+        if not seen and d > o.vis_dist:
+            continue
+        dtext = itext(o.deg(ang))
+        noisy, ntext = o.dist(q.x, q.y, d, False, rng)
+        if not seen:
+            if o.high:
+                out.append(" (%s %s %s)" % (names.player_close, ntext, dtext))
+            else:
+                out.append(" (%s %s)" % (names.player_close, dtext))
+            continue
+        if _omit(_prob(noisy, o.team_far, o.team_too), rng):
+            out.append(" (%s %s %s)" % (names.too_far, ntext, dtext) if o.high
+                       else " (%s %s)" % (names.too_far, dtext))
+            continue
+        team = _team_name(o, sp, q)
+        if _omit(_prob(noisy, o.unum_far, o.unum_too), rng):
+            name = names.far_fmt % team
+            if not o.high:
+                out.append(" (%s %s)" % (name, dtext))
+            elif v >= 8.0:
+                point = _point_dir(o, q, d, rng) if q.arm_expires > 0 else ""
+                out.append(" (%s %s %s%s%s)" % (name, ntext, dtext, point, _state_flag(o, q)))
+            else:
+                out.append(" (%s %s %s)" % (name, ntext, dtext))
+            continue
+        name = names.full_fmt % (team, q.unum, names.goalie if q.goalie else "")
+        if not o.high:
+            out.append(" (%s %s)" % (name, dtext))
+            continue
+        chg = _chg(q.vx - o.vx, q.vy - o.vy, dx, dy, d, noisy, o.gauss)
+        if v < 4.0:
+            out.append(" (%s %s %s%s)" % (name, ntext, dtext, chg))
+            continue
+        qbody = q.body * DEG2RAD
+        body_dir = itext(o.deg(normalize_angle(qbody - o.body - o.head)))
+        if v < 5.0:
+            out.append(" (%s %s %s%s %s)" % (name, ntext, dtext, chg, body_dir))
+            continue
+        head_dir = itext(o.deg(normalize_angle(q.neck * DEG2RAD + qbody - o.body - o.head)))
+        if v < 8.0:
+            out.append(" (%s %s %s%s %s %s)" % (name, ntext, dtext, chg, body_dir, head_dir))
+            continue
+        point = _point_dir(o, q, d, rng) if q.arm_expires > 0 else ""
+        out.append(" (%s %s %s%s %s %s%s%s)" % (name, ntext, dtext, chg, body_dir, head_dir,
+                                                point, _state_flag(o, q)))
+
+
+def _lines(o: _Observer, out: list[str]) -> None:
+    px, py = o.x, o.y
+    inside = abs(px) < _HALF_LEN and abs(py) < _HALF_WID
+    max_lines = 1 if inside else 2
+    count = 0
+    for i, ln in enumerate(LINES):
+        if count >= max_lines:
+            break
+        val = ln.value
+        if ln.axis == "x":
+            if val < 0:
+                normal = 0.0 if px < val else PI
+            else:
+                normal = PI if px > val else 0.0
+            to_line = val - px
+            start, stop = -_HALF_WID, _HALF_WID
+        else:
+            if val < 0:
+                normal = _HALF_PI if py < val else -_HALF_PI
+            else:
+                normal = -_HALF_PI if py > val else _HALF_PI
+            to_line = val - py
+            start, stop = -_HALF_LEN, _HALF_LEN
+        sight = normalize_angle(normal - o.body - o.head)
+        if abs(sight) >= _HALF_PI:
+            continue
+        cross = to_line * math.tan(sight)
+        cross = py - cross if ln.axis == "x" else cross + px
+        if cross < start or cross > stop:
+            continue
+        direction = itext(o.deg(sight - _HALF_PI if sight > 0 else sight + _HALF_PI))
+        name = o.names.lines[i]
+        if o.high:
+            dist = quantize(_exp(quantize(_log(abs(to_line / math.cos(sight)) + EPS), o.land_q)),
+                            0.1)
+            out.append(" (%s %g %s)" % (name, dist, direction))
+        else:
+            out.append(" (%s %s)" % (name, direction))
+        count += 1
+
+
+def see_message(world: Any, player: Any, rng: Any) -> bytes:
+    """The whole ``(see TIME ...)`` datagram, NUL-terminated, for ``player`` now."""
+    o = _Observer(world.sp, player)
+    out = ["(see %d" % world.time]
+    _flags(o, out, rng)
+    _ball(o, world.ball, out, rng)
+    _players(o, world, player, out, rng)
+    _lines(o, out)
+    out.append(")\0")
+    return "".join(out).encode("latin-1", "replace")
