@@ -238,7 +238,7 @@ def test_killed_keeper_is_restarted_with_its_weights(stack):
 
 
 def test_restart_limit_stops_the_run(stack):
-    p, run = stack("--max-restarts", "2", env={"STANDIN_SERVER_DIE": "4"})
+    p, run = stack("--max-restarts", "2", env={"STANDIN_SERVER_DIE": "2"})
     out, err = p.communicate(timeout=60)
     assert p.returncode == 1
     assert "server exited with code 3 and was already restarted 2 times" in err
