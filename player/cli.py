@@ -1,0 +1,29 @@
+"""Command-line options shared by the keeper and taker programs (DESIGN.md)."""
+
+from __future__ import annotations
+
+import argparse
+
+from player.confidence import RULES
+
+
+def base_parser(prog: str, team: str, description: str) -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog=prog, description=description)
+    ap.add_argument("--host", default="127.0.0.1", help="server host (default 127.0.0.1)")
+    ap.add_argument("--port", type=int, default=6000, help="server player port (default 6000)")
+    ap.add_argument("--keepers", type=int, default=3, help="number of keepers (default 3)")
+    ap.add_argument("--takers", type=int, default=2, help="number of takers (default 2)")
+    ap.add_argument("--field", type=float, default=20.0,
+                    help="side of the square keepaway region in metres (default 20)")
+    ap.add_argument("--team", default=team, help=f"team name (default {team})")
+    ap.add_argument("--seed", type=int, default=None, help="random seed of the policy")
+    ap.add_argument("--version", type=float, default=19.0, help="protocol version (default 19)")
+    ap.add_argument("--confidence", choices=sorted(RULES), default="paper",
+                    help="object confidence rule: paper (x0.99/cycle, reliable >= 0.5) or code "
+                         "(1-age/100, players >= 0.88, ball >= 0.90)")
+    ap.add_argument("--rt-wait", type=float, default=0.03,
+                    help="real-time mode: seconds after sense_body to wait for a see (default 0.03)")
+    ap.add_argument("--give-up", type=float, default=120.0,
+                    help="exit after this many seconds without a server (default 120)")
+    return ap
+

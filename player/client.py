@@ -1,0 +1,233 @@
+"""The client runtime: one UDP socket, init, parameter messages, the per-cycle loop, exits.
+
+Synchronous mode: the server sends ``(think)`` once per cycle; the agent decides then and answers
+with its commands and ``(done)``.  Real-time mode: the agent acts once per cycle, as soon as the
+cycle's see has arrived or ``rt_wait`` seconds after the sense_body, whichever comes first.  A
+silent server is taken for a restarted one: the client sends ``(init ...)`` again (its world model
+is reset) until the server answers or ``give_up`` seconds pass.
+"""
+
+from __future__ import annotations
+
+import signal
+import socket
+import sys
+import time
+from typing import Callable, Protocol
+
+from protocol.params import PlayerType, ServerParam
+from protocol.sexp import ProtocolError, parse1
+from player.actions import Actions
+from player.params import Params
+from player.sense import parse_see, parse_sense_body
+from player.worldmodel import WorldModel
+
+
+class Agent(Protocol):
+    def decide(self) -> Actions: ...
+
+
+class _Stop(Exception):
+    """Raised by the signal handlers to leave the loop."""
+
+
+def _raise_stop(signum, frame) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    raise _Stop
+
+
+def log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+class Client:
+    def __init__(self, host: str, port: int, team: str, version: float, wm: WorldModel,
+                 agent: Agent, on_reconnect: Callable[[], None] | None = None,
+                 rt_wait: float = 0.03, idle_timeout: float = 5.0, give_up: float = 120.0) -> None:
+        self.addr = (host, port)
+        self.team = team
+        self.version = version
+        self.wm = wm
+        self.agent = agent
+        self.on_reconnect = on_reconnect
+        self.rt_wait = rt_wait
+        self.idle_timeout = idle_timeout
+        self.give_up = give_up
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.server: tuple[str, int] | None = None
+        self.synch = False
+        self.acted = -1
+        self.deadline: float | None = None
+        self.cycles = 0
+        self.decide_time = 0.0
+
+    # ------------------------------------------------------------------ connection
+    def _send(self, text: str) -> None:
+        try:
+            self.sock.sendto(text.encode("latin-1") + b"\0", self.server or self.addr)
+        except OSError as e:
+            log(f"{self.team}: send failed: {e}")
+
+    def connect(self) -> bool:
+        """Send init until the server replies; False if it never does within ``give_up``."""
+        v = f"{self.version:g}"
+        init = f"(init {self.team} (version {v}))"
+        start = time.monotonic()
+        self.server = None
+        while time.monotonic() - start < self.give_up:
+            self.sock.sendto(init.encode("latin-1") + b"\0", self.addr)
+            self.sock.settimeout(1.0)
+            t_end = time.monotonic() + 1.0
+            while time.monotonic() < t_end:
+                try:
+                    data, src = self.sock.recvfrom(8192)
+                except socket.timeout:
+                    break
+                except OSError:
+                    time.sleep(0.2)
+                    break
+                text = data.rstrip(b"\0").decode("latin-1", "replace")
+                if text.startswith("(init "):
+                    parts = text.strip("()").split()
+                    try:
+                        self.wm.side, self.wm.unum = parts[1], int(parts[2])
+                    except (IndexError, ValueError):
+                        continue
+                    self.wm.play_on = len(parts) > 3 and parts[3] == "play_on"
+                    self.server = src
+                    log(f"{self.team}: connected as {parts[1]} {parts[2]} (server port {src[1]})")
+                    return True
+                if text.startswith("(error"):
+                    raise SystemExit(f"{self.team}: server refused init: {text}")
+        return False
+
+    # ------------------------------------------------------------------ loop
+    def run(self) -> int:
+        """Play until (bye), a signal or a server that stays away; returns the exit status."""
+        old = (signal.signal(signal.SIGTERM, _raise_stop), signal.signal(signal.SIGINT, _raise_stop))
+        try:
+            if not self.connect():
+                log(f"{self.team}: no server at {self.addr[0]}:{self.addr[1]}")
+                return 0
+            while True:
+                if self._loop():
+                    return 0
+                log(f"{self.team}: server silent for {self.idle_timeout:g} s; reconnecting")
+                self.wm.reset_episode()
+                self.wm.time = 0
+                self.acted = -1
+                if self.on_reconnect:
+                    self.on_reconnect()
+                if not self.connect():
+                    log(f"{self.team}: server gone; exiting")
+                    return 0
+        except _Stop:
+            if self.server is not None:
+                self._send("(bye)")
+            return 0
+        finally:
+            signal.signal(signal.SIGTERM, old[0])
+            signal.signal(signal.SIGINT, old[1])
+
+    def _loop(self) -> bool:
+        """Handle messages; True on (bye), False when the server fell silent."""
+        sock = self.sock
+        last = time.monotonic()
+        while True:
+            timeout = self.idle_timeout
+            if self.deadline is not None:
+                timeout = max(0.0, self.deadline - time.monotonic())
+            sock.settimeout(timeout if timeout > 0 else 1e-4)
+            try:
+                data, src = sock.recvfrom(8192)
+            except socket.timeout:
+                if self.deadline is not None and time.monotonic() >= self.deadline:
+                    self._act()
+                    continue
+                if time.monotonic() - last >= self.idle_timeout:
+                    return False
+                continue
+            except OSError:
+                if time.monotonic() - last >= self.idle_timeout:
+                    return False
+                time.sleep(0.01)
+                continue
+            last = time.monotonic()
+            if src != self.server:
+                continue
+            if self._handle(data.rstrip(b"\0").decode("latin-1", "replace")):
+                return True
+
+    def _handle(self, text: str) -> bool:
+        wm = self.wm
+        if text.startswith("(sense_body"):
+            sb = parse_sense_body(text)
+            if sb is not None:
+                wm.on_sense_body(sb)
+                if not self.synch and self.acted < wm.time:
+                    self.deadline = time.monotonic() + self.rt_wait
+        elif text.startswith("(see "):
+            s = parse_see(text)
+            if s is not None:
+                wm.on_see(s)
+                if not self.synch and self.acted < wm.time and self.deadline is not None:
+                    self._act()
+        elif text.startswith("(think"):
+            self.synch = True
+            self.deadline = None
+            self._act(done=True)
+        elif text.startswith("(hear "):
+            parts = text[6:].rstrip(")").split(None, 2)
+            if len(parts) == 3 and parts[1] == "referee":
+                wm.on_referee(parts[2])
+        elif text.startswith("(server_param"):
+            try:
+                wm.p.set_server(ServerParam.from_message(text.encode("latin-1")))
+            except (ProtocolError, ValueError) as e:
+                log(f"{self.team}: bad server_param ({e}); keeping defaults")
+        elif text.startswith("(player_type"):
+            try:
+                pt = PlayerType.from_message(text.encode("latin-1"), wm.p.server)
+                if pt.id == 0:
+                    wm.p.set_type(pt)
+            except (ProtocolError, ValueError) as e:
+                log(f"{self.team}: bad player_type ({e})")
+        elif text.startswith("(bye"):
+            return True
+        elif text.startswith("(error"):
+            log(f"{self.team} {wm.unum}: server says {text}")
+        return False
+
+    def _act(self, done: bool = False) -> None:
+        wm = self.wm
+        self.deadline = None
+        if self.acted >= wm.time and not done:
+            return
+        cmd = ""
+        if self.acted < wm.time:
+            t0 = time.perf_counter()
+            try:
+                act = self.agent.decide()
+            except _Stop:
+                raise
+            except Exception as e:  # a bug in one decision must not end the game
+                log(f"{self.team} {wm.unum}: decision failed at {wm.time}: {e!r}")
+                act = Actions()
+            self.decide_time += time.perf_counter() - t0
+            self.cycles += 1
+            wm.note_commands(act.dash, act.turn, act.neck, act.kick_acc)
+            cmd = act.encode()
+            self.acted = wm.time
+        if done:
+            cmd += "(done)"
+        if cmd:
+            self._send(cmd)
+
+
+def make_world(team: str, n_mates: int, n_opps: int, rule) -> WorldModel:
+    """A fresh world model with default parameters (the server's messages update them)."""
+    return WorldModel(Params(), team, n_mates, n_opps, rule)
+
+
+__all__ = ["Client", "make_world", "parse1"]

@@ -1,0 +1,45 @@
+"""``python -m player.keeper``: one keepaway keeper (paper section 3.1)."""
+
+from __future__ import annotations
+
+import sys
+
+from player.cli import base_parser
+from player.client import Client, log, make_world
+from player.confidence import RULES
+from player.keeper_agent import KeeperAgent
+from player.policies.factory import KEEPER_POLICIES, add_policy_arguments, make_keeper_policy
+
+
+def build_parser():
+    ap = base_parser("player.keeper", "keepers", "A keepaway keeper: holds or passes the ball "
+                     "through a policy, receives, gets open.")
+    ap.add_argument("--policy", default="learned",
+                    help=f"keeper policy: {', '.join(KEEPER_POLICIES)} or module:Class (default learned)")
+    ap.add_argument("--learn", action="store_true", default=True, dest="learn",
+                    help="learn while playing (learned policy; default)")
+    ap.add_argument("--no-learn", action="store_false", dest="learn", help="do not learn")
+    ap.add_argument("--weights", default=None, help="weights file of the learned policy")
+    add_policy_arguments(ap)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    policy = make_keeper_policy(args.policy, args)
+    wm = make_world(args.team, args.keepers, args.takers, RULES[args.confidence])
+    agent = KeeperAgent(wm, policy, args.keepers, args.takers, (args.field, args.field))
+    client = Client(args.host, args.port, args.team, args.version, wm, agent,
+                    rt_wait=args.rt_wait, give_up=args.give_up)
+    try:
+        status = client.run()
+    finally:
+        policy.close()
+        if client.cycles:
+            log(f"keeper {wm.unum}: {client.cycles} cycles, {agent.decisions} ball decisions, "
+                f"{1e6 * client.decide_time / client.cycles:.0f} us/cycle deciding")
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""The keeper's decision loop (keepaway-players.md sections 3 and 5; paper section 3.1).
+
+Per cycle: close the episode if the referee reset the field; search for a lost ball; with the
+ball, make the SMDP choice (Hold or PassK_k) through the policy; without it, Receive: GoToBall if
+I am the fastest keeper to the ball, else GetOpen.
+"""
+
+from __future__ import annotations
+
+from player.actions import Actions
+from player.geometry import polar
+from player.orderings import keeper_state, pass_targets
+from player.policies.base import HOLD, KeeperPolicy
+from player.skills import Skills
+from player.worldmodel import WorldModel
+
+
+class KeeperAgent:
+    def __init__(self, wm: WorldModel, policy: KeeperPolicy, n_keepers: int, n_takers: int,
+                 region: tuple[float, float]) -> None:
+        self.wm = wm
+        self.sk = Skills(wm)
+        self.policy = policy
+        self.n, self.m = n_keepers, n_takers
+        self.region = region
+        self.last_action: int | None = None
+        self.last_time = 0
+        self.decisions = 0
+
+    def decide(self) -> Actions:
+        wm = self.wm
+        sk = self.sk
+        act = Actions()
+        if wm.new_episode:
+            wm.new_episode = False
+            if self.last_action is not None:
+                self.policy.end_episode(float(wm.time - self.last_time))
+            self.last_action = None
+        if not wm.ball_ok():
+            sk.search_ball(act)
+            sk.neck_to_angle(act, 0.0)
+            return act
+        if wm.kickable():
+            self._with_ball(act)
+            return act
+        fastest, t = sk.fastest_teammate()
+        if fastest is None:
+            sk.go_to_ball(act)
+            path = sk.ball_path()
+            sk.neck_to(act, path[1])
+        else:
+            origin = sk.ball_path()[min(t, len(sk.ball_path()) - 1)]
+            sk.get_open(act, origin, self.region)
+            sk.neck_to(act, 0j)
+        return act
+
+    def _with_ball(self, act: Actions) -> None:
+        wm = self.wm
+        sk = self.sk
+        st = keeper_state(wm, self.n, self.m)
+        if st is None:
+            sk.hold_ball(act)
+            self._look_around(act)
+            return
+        state = st[0]
+        now = wm.time
+        if self.last_action is None:
+            action = self.policy.start_episode(state, self.n)
+        elif self.last_action > 0 and self.last_time == now - 1:
+            action = self.last_action  # pass in progress: not a decision
+        else:
+            action = self.policy.step(float(now - self.last_time), state, self.n)
+        self.decisions += 1
+        self.last_action, self.last_time = action, now
+        if action == HOLD:
+            sk.hold_ball(act)
+            return
+        targets = pass_targets(wm)
+        if action - 1 >= len(targets):
+            sk.hold_ball(act)
+            return
+        sk.kick_to(act, targets[action - 1][1])
+
+    def _look_around(self, act: Actions) -> None:
+        """Paper's limited-vision default: turn the neck towards the least recently seen player."""
+        wm = self.wm
+        others = [o for o in wm.mates.values() if o.unum != wm.unum] + list(wm.opps.values())
+        stale = min(others, key=lambda o: o.seen)
+        if stale.seen > -10**8:
+            self.sk.neck_to(act, stale.pos)
+        else:  # never seen: sweep
+            self.sk.neck_to_angle(act, 90.0 if wm.neck <= 0 else -90.0)

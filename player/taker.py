@@ -1,0 +1,25 @@
+"""``python -m player.taker``: one keepaway taker (paper section 3.2)."""
+
+from __future__ import annotations
+
+import sys
+
+from player.cli import base_parser
+from player.client import Client, make_world
+from player.confidence import RULES
+from player.taker_agent import TAKER_POLICIES, TakerAgent
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = base_parser("player.taker", "takers", "A keepaway taker: goes to the ball or blocks passes.")
+    ap.add_argument("--policy", default="handcoded", choices=TAKER_POLICIES,
+                    help="taker policy (default handcoded = Hand-coded-T)")
+    args = ap.parse_args(argv)
+    wm = make_world(args.team, args.takers, args.keepers, RULES[args.confidence])
+    agent = TakerAgent(wm, args.policy, args.seed)
+    return Client(args.host, args.port, args.team, args.version, wm, agent,
+                  rt_wait=args.rt_wait, give_up=args.give_up).run()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
