@@ -103,7 +103,9 @@ class Player:
 
     Body: ``stamina``, ``effort``, ``recovery``, ``capacity`` (stamina capacity left).
 
-    Sensing: ``view_width`` 'narrow'|'normal'|'wide', ``view_quality`` 'high'|'low', ``synch_see``
+    Sensing: ``view_width`` 'narrow'|'normal'|'wide', ``view_quality`` 'high'|'low',
+    ``visible_angle`` (deg, the whole view cone for the current width and see mode),
+    ``see_interval`` (visual ticks, or cycles in synch-see mode, between sees), ``synch_see``
     (sees once per cycle-based interval, automatic for v18+), ``gaussian_see``, ``see_count``
     (visual ticks/cycles since the last see, for the see schedule), ``focus_dist`` (m) and
     ``focus_dir`` (deg relative to the head) from change_focus, ``ear`` flags
@@ -117,21 +119,28 @@ class Player:
     Timers (cycles): ``tackle_expires`` (tackle freeze left), ``foul_expires``, ``catch_ban``
     (cycles until a catch is allowed again), ``arm_movable`` (until the arm can move),
     ``arm_expires`` (until pointing ends; pointing while > 0), ``arm_tx, arm_ty`` (pointing target,
-    world coordinates).  ``goalie_moves``: moves made since the goalie caught the ball.  ``card``
+    world coordinates), ``arm_timer`` (cycles since the last pointto; the two above derive from
+    it).  ``kick_cycles``: 1 right after a kick command, counted down each step; the player
+    ``kicked`` (see flag ``k``) while it is >= 0.  ``goalie_moves``: moves made since the goalie caught the ball.  ``card``
     'none'|'yellow'|'red'.
 
     Per-cycle: ``state`` (monitor bit set, ``STATE_*``), ``collided`` (``COLLIDE_*`` bits since the
     last sense_body), ``main_action`` (a main action was taken this cycle), ``neck_done``,
     ``done`` (synch-mode ``(done)`` received), pending dash ``dash_lp, dash_ld, dash_rp, dash_rd``
-    (power and direction per leg; ``dash_pending``), ``kicked`` (a kick command this cycle: see
-    flag ``k``).
+    (power and direction per leg; ``dash_pending`` bit 1 = left leg, bit 2 = right leg).
+
+    Noise: ``randp`` (movement/turn noise factor) and ``kick_rand``, set at init from the server
+    parameters, the type and the team actuator factors.
+
+    To set a body angle from outside a command (trainer move, catch), set ``body`` and
+    ``body_next`` together.
     """
 
     __slots__ = (
         "side", "unum", "team", "version", "goalie", "ptype", "type_id", "enabled",
         "x", "y", "vx", "vy", "ax", "ay", "body", "neck", "body_next", "neck_next",
         "stamina", "effort", "recovery", "capacity",
-        "view_width", "view_quality", "synch_see", "gaussian_see", "see_count",
+        "view_width", "view_quality", "visible_angle", "see_interval", "synch_see", "gaussian_see", "see_count",
         "focus_dist", "focus_dir",
         "ear_our_full", "ear_our_part", "ear_opp_full", "ear_opp_part",
         "hear_cap_our", "hear_cap_opp", "attention_side", "attention_unum",
@@ -141,7 +150,8 @@ class Player:
         "tackle_expires", "foul_expires", "catch_ban", "arm_movable", "arm_expires",
         "arm_tx", "arm_ty", "goalie_moves", "card",
         "state", "collided", "main_action", "neck_done", "done",
-        "dash_pending", "dash_lp", "dash_ld", "dash_rp", "dash_rd", "kicked",
+        "dash_pending", "dash_lp", "dash_ld", "dash_rp", "dash_rd", "kick_cycles",
+        "arm_timer", "randp", "kick_rand",
     )
 
     def __init__(self, side: str, unum: int, ptype: "PlayerType") -> None:
@@ -159,6 +169,8 @@ class Player:
         self.stamina = self.effort = self.recovery = self.capacity = 0.0
         self.view_width = "normal"
         self.view_quality = "high"
+        self.visible_angle = 90.0
+        self.see_interval = 4
         self.synch_see = False
         self.gaussian_see = False
         self.see_count = 0
@@ -180,9 +192,26 @@ class Player:
         self.state = STATE_DISABLE
         self.collided = 0
         self.main_action = self.neck_done = self.done = False
-        self.dash_pending = False
+        self.dash_pending = 0
         self.dash_lp = self.dash_ld = self.dash_rp = self.dash_rd = 0.0
-        self.kicked = False
+        self.kick_cycles = -1
+        self.arm_timer = 1 << 30
+        self.randp = 0.0
+        self.kick_rand = 0.0
+
+    @property
+    def kicked(self) -> bool:
+        """A kick command was executed in the previous step (see / see_global flag ``k``)."""
+        return self.kick_cycles >= 0
+
+    @property
+    def tackling(self) -> bool:
+        """The tackle freeze is running (see / see_global flag ``t``)."""
+        return self.tackle_expires > 0
+
+    @property
+    def pointing(self) -> bool:
+        return self.arm_expires > 0
 
     def parking_spot(self) -> tuple[float, float]:
         """Where rcssserver keeps an unconnected or departed player (outside the top touch line)."""
@@ -203,7 +232,8 @@ class World:
     ``sp``/``pp``/``types``: server parameters, player parameters and the list of player types
     (index = type id).  ``time`` (cycle), ``stoppage`` (stoppage-time counter), ``play_mode``
     (string of ``PLAY_MODES``), ``ball``, ``players`` (22 slots, fixed order), ``team_l``/``team_r``
-    (names, '' until a team connects), ``score_l``/``score_r``, ``ball_holder`` (the goalie who
+    (names, '' until a team connects), ``team_size`` (players registered per side, as
+    rcssserver's ``Team::size``: the next init gets unum size + 1), ``score_l``/``score_r``, ``ball_holder`` (the goalie who
     caught the ball, or None), ``referees`` (objects with ``analyse(world)``, called after each
     step), message queues (``says``: player says of this cycle as (Player, text), delivered next
     cycle by ``server.hear``; ``coach_says``: trainer/online-coach texts for next cycle;
@@ -218,7 +248,7 @@ class World:
 
     __slots__ = (
         "sp", "pp", "types", "seed", "time", "stoppage", "play_mode", "ball", "players",
-        "team_l", "team_r", "score_l", "score_r", "ball_holder", "referees",
+        "team_l", "team_r", "team_size", "score_l", "score_r", "ball_holder", "referees",
         "says", "coach_says", "referee_out",
         "rng_move", "rng_action", "rng_order", "rng_see", "rng_hear", "rng_referee",
         "rng_collide",
@@ -238,6 +268,7 @@ class World:
                                       for side in ("l", "r") for u in range(1, TEAM_SIZE + 1)]
         self.team_l = ""
         self.team_r = ""
+        self.team_size = {"l": 0, "r": 0}
         self.score_l = 0
         self.score_r = 0
         self.ball_holder: Player | None = None
@@ -292,9 +323,10 @@ class World:
     def recover(self, p: Player) -> None:
         """rcssserver's ``recoverAll`` for one player: full stamina, recovery, effort, capacity."""
         p.stamina = self.sp.stamina_max
-        p.recovery = self.sp.recover_init
+        p.recovery = 1.0
         p.effort = p.ptype.effort_max
         p.capacity = self.sp.stamina_capacity
+        p.hear_cap_our = p.hear_cap_opp = self.sp.hear_max
 
     def recover_all(self) -> None:
         for p in self.players:

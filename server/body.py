@@ -1,0 +1,91 @@
+"""``sense_body`` in each protocol version's format (spec 5.1, rcssserver ``bodysender.cpp``).
+
+``sense_body_message(world, p)`` builds the datagram (with NUL).  Collision bits are cleared by
+the caller after the periodic sense_body, as rcssserver does in ``doSendSenseBody``.
+"""
+
+from __future__ import annotations
+
+from math import atan2, cos, degrees, radians, sin, sqrt
+
+from .world import COLLIDE_BALL, COLLIDE_PLAYER, COLLIDE_POST, Player, World
+
+
+def _trunc_deg(a: float) -> int:
+    """rcssserver's Rad2IDeg of a normalised angle: truncation toward zero."""
+    if a > 180.0:
+        a -= 360.0
+    elif a < -180.0:
+        a += 360.0
+    return int(a)
+
+
+def sense_body_message(world: World, p: Player) -> bytes:
+    """The sense_body datagram for player ``p`` at the current time."""
+    v = int(p.version)
+    speed = sqrt(p.vx * p.vx + p.vy * p.vy)
+    q_speed = round(speed / 0.01) * 0.01
+    out = [f"(sense_body {world.time} (view_mode {p.view_quality} {p.view_width})"]
+    if v >= 13:
+        out.append(" (stamina %g %g %g)" % (p.stamina, p.effort, p.capacity))
+    else:
+        out.append(" (stamina %g %g)" % (p.stamina, p.effort))
+    if v >= 6:
+        head = degrees(atan2(p.vy, p.vx) - radians(p.body) - radians(p.neck))
+        out.append(" (speed %g %d)" % (q_speed, _trunc_deg(_norm(head))))
+    else:
+        out.append(" (speed %g)" % q_speed)
+    if v >= 5:
+        out.append(f" (head_angle {int(p.neck)})")
+    out.append(f" (kick {p.kick_count}) (dash {p.dash_count}) (turn {p.turn_count})"
+               f" (say {p.say_count})")
+    if v >= 5:
+        out.append(f" (turn_neck {p.turn_neck_count})")
+    if v >= 7:
+        out.append(f" (catch {p.catch_count}) (move {p.move_count})"
+                   f" (change_view {p.change_view_count})")
+    if v >= 18:
+        out.append(f" (change_focus {p.change_focus_count})")
+    if v >= 8:
+        dist = 0.0
+        head_i = 0
+        if p.arm_expires > 0:
+            o = radians(p.body + p.neck)
+            dx = p.arm_tx - p.x
+            dy = p.arm_ty - p.y
+            c = cos(-o)
+            s = sin(-o)
+            rx = dx * c - dy * s
+            ry = dx * s + dy * c
+            dist = round(sqrt(rx * rx + ry * ry) * 10.0) * 0.1
+            head_i = int(round(degrees(atan2(ry, rx)) * 10.0) * 0.1)
+        out.append(f" (arm (movable {p.arm_movable}) (expires {p.arm_expires})"
+                   f" (target %g {head_i}) (count {p.pointto_count}))" % dist)
+        if p.attention_side is None:
+            out.append(f" (focus (target none) (count {p.attentionto_count}))")
+        else:
+            out.append(f" (focus (target {p.attention_side} {p.attention_unum})"
+                       f" (count {p.attentionto_count}))")
+        out.append(f" (tackle (expires {p.tackle_expires}) (count {p.tackle_count}))")
+    if v >= 12:
+        c = p.collided
+        if c:
+            out.append(" (collision" + (" (ball)" if c & COLLIDE_BALL else "")
+                       + (" (player)" if c & COLLIDE_PLAYER else "")
+                       + (" (post)" if c & COLLIDE_POST else "") + ")")
+        else:
+            out.append(" (collision none)")
+    if v >= 14:
+        out.append(f" (foul (charged {p.foul_expires}) (card {p.card}))")
+    if v >= 18:
+        out.append(" (focus_point %g %g)" % (p.focus_dist, p.focus_dir))
+    out.append(")\0")
+    return "".join(out).encode("latin-1")
+
+
+def _norm(a: float) -> float:
+    while a > 180.0:
+        a -= 360.0
+    while a < -180.0:
+        a += 360.0
+    return a

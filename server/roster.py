@@ -1,0 +1,135 @@
+"""Player connection rules: ``(init ...)`` and ``(reconnect ...)`` parsing, team and uniform
+number assignment, with rcssserver's error strings (spec 1.3, 1.4).  No sockets here: the
+network layer calls these and sends the result.
+"""
+
+from __future__ import annotations
+
+import re
+
+from . import actions
+from .world import STATE_GOALIE, STATE_STAND, Player, World
+
+MAX_VERSION = 19
+"""rcssserver 19 has serializers for protocol versions 1..19."""
+
+_TEAM = re.compile(r"\s*\(\s*init\s+([+-_a-zA-Z0-9]{1,15})\s*")
+_VERSION = re.compile(r"\s*\(\s*version\s+([-+0-9.eE]+)\s*\)\s*")
+_RECONNECT = re.compile(r"\s*\(\s*reconnect\s+(\S{1,127})\s+([-+]?\d+)")
+
+
+class InitError(Exception):
+    """An init/reconnect refused; ``reply`` is rcssserver's answer (sent from the init port)."""
+
+    def __init__(self, reply: str) -> None:
+        super().__init__(reply)
+        self.reply = reply
+
+
+def parse_init(text: str) -> tuple[str, float, bool]:
+    """``(init TEAM [(version V)] [(goalie)])`` -> (team, version, goalie) or InitError."""
+    m = _TEAM.match(text)
+    if m is None or not text.startswith("(init "):
+        raise InitError("(error illegal_teamname)")
+    team = m.group(1)
+    pos = m.end(1)
+    if pos < len(text) and text[pos] not in "() \t\n\r\f\v":
+        raise InitError("(error illegal_teamname_or_too_long_teamname)")
+    pos = m.end()
+    version = 3.0
+    goalie = False
+    while pos < len(text) and text[pos] != "(" and text[pos] != ")":
+        pos += 1
+    while pos < len(text) and text[pos] != ")":
+        if text.startswith("(version ", pos):
+            v = _VERSION.match(text, pos)
+            if v is None:
+                raise InitError("(error illegal_command_form)")
+            try:
+                version = float(v.group(1))
+            except ValueError:
+                raise InitError("(error illegal_command_form)") from None
+            pos = v.end()
+        elif text.startswith("(goalie)", pos):
+            goalie = True
+            pos += len("(goalie)")
+        else:
+            raise InitError("(error illegal_command_form)")
+        if pos >= len(text) or text[pos] not in "() \t\n\r\f\v":
+            raise InitError("(error illegal_command_form)")
+        while pos < len(text) and text[pos].isspace():
+            pos += 1
+    return team, version, goalie
+
+
+def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
+    """Register a new player: side by team order, unum = team size + 1 (spec 1.3)."""
+    sp = world.sp
+    if team in (sp.fixed_teamname_l, sp.fixed_teamname_r) and team:
+        raise InitError("(error conflict_with_fixed_teamname)")
+    if not world.team_l or world.team_l == team:
+        side = "l"
+        world.team_l = team
+    elif not world.team_r or world.team_r == team:
+        side = "r"
+        world.team_r = team
+    else:
+        raise InitError("(error no_more_team)")
+    size = world.team_size[side]
+    if (size >= 11 or int(version) < 1 or int(version) > MAX_VERSION
+            or (goalie and any(q.goalie for q in world.players
+                               if q.side == side and q.unum <= size))):
+        raise InitError("(error no_more_player_or_goalie_or_illegal_client_version)")
+    p = world.player(side, size + 1)
+    world.team_size[side] = size + 1
+    p.team = team
+    p.version = version
+    p.goalie = goalie
+    p.enabled = True
+    p.state = STATE_STAND | (STATE_GOALIE if goalie else 0)
+    p.catch_ban = 0
+    p.goalie_moves = 0
+    p.body = 0.0 if side == "l" else 180.0
+    p.body_next = 0.0
+    _set_noise(world, p)
+    if p.stamina == 0.0 and p.effort == 0.0:
+        world.recover(p)
+    if version >= 18:
+        actions.set_synch_see(p, sp)
+    return p
+
+
+def _set_noise(world: World, p: Player) -> None:
+    sp = world.sp
+    p.randp = sp.player_rand
+    p.kick_rand = p.ptype.kick_rand
+    if sp.team_actuator_noise:
+        p.randp *= sp.prand_factor_l if p.side == "l" else sp.prand_factor_r
+        p.kick_rand *= sp.kick_rand_factor_l if p.side == "l" else sp.kick_rand_factor_r
+
+
+def parse_reconnect(text: str) -> tuple[str, int]:
+    m = _RECONNECT.match(text)
+    if m is None:
+        raise InitError("(error illegal_command_form)")
+    return m.group(1).rstrip(")"), int(m.group(2))
+
+
+def reconnect_player(world: World, team: str, unum: int) -> Player:
+    """``(reconnect TEAM UNUM)``: re-enable that slot of a registered team (spec 1.4)."""
+    if world.play_mode == "play_on":
+        raise InitError("(error cannot_reconnect_while_playon)")
+    side = world.side_of(team)
+    if side is None or not 1 <= unum <= 11:
+        raise InitError("(error no_such_team_or_player)")
+    p = world.player(side, unum)
+    if p.card == "red":
+        raise InitError("(error red_carded_player)")
+    if p.version == 0.0:
+        p.version = 3.0
+        p.team = team
+        world.recover(p)
+    _set_noise(world, p)
+    p.enabled = True
+    p.state = STATE_STAND | (STATE_GOALIE if p.goalie else 0)
+    return p
