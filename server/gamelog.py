@@ -37,6 +37,19 @@ def result_name(world: "World") -> str:
             f"{world.team_r or 'null'}_{world.score_r}")
 
 
+def rename_to_result(path: str, ext: str, world: "World", dated: bool, date_format: str,
+                     started: _time.struct_time) -> str:
+    """Rename a finished ``incomplete`` log to ``[DATE]LEFT_L-vs-RIGHT_R<ext>`` in the same
+    directory, as rcssserver does at shutdown; return the new path (the old one on failure)."""
+    prefix = _time.strftime(date_format, started) if dated else ""
+    final = os.path.join(os.path.dirname(path), prefix + result_name(world) + ext)
+    try:
+        os.replace(path, final)
+    except OSError:
+        return path
+    return final
+
+
 class _NamedLog:
     """A log file written as ``incomplete.EXT`` (or the fixed name) and renamed at close."""
 
@@ -59,16 +72,10 @@ class _NamedLog:
         """Close and, unless fixed, rename to the result name; return the final path."""
         if not self.f.closed:
             self.f.close()
-        if self.fixed:
-            return self.path
-        prefix = _time.strftime(self.date_format, self.started) if self.dated else ""
-        final = os.path.join(self.dir, prefix + result_name(world) + self.ext)
-        try:
-            os.replace(self.path, final)
-        except OSError:
-            return self.path
-        self.path = final
-        return final
+        if not self.fixed:
+            self.path = rename_to_result(self.path, self.ext, world, self.dated,
+                                         self.date_format, self.started)
+        return self.path
 
 
 class GameLog:

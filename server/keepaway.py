@@ -1,0 +1,104 @@
+"""The server's built-in keepaway referee (``server::keepaway=true``), rcssserver's
+``KeepawayRef``, applying the rules of :mod:`coach.rules`.
+
+The server registers one instance: ``world.referees.append(KeepawayReferee(world))``.  The
+core calls ``analyse(world)`` after every step; play-mode changes made through
+``server.trainer.set_play_mode`` call ``play_mode_changed(world, mode)`` (if a change bypasses
+it, ``analyse`` notices the first play_on itself).  ``close(world)`` at shutdown closes the
+``.kwy`` and renames a non-fixed ``incomplete.kwy`` as rcssserver does.
+"""
+
+from __future__ import annotations
+
+import os
+import time as _time
+from typing import TYPE_CHECKING
+
+from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyLog, Region, start_layout
+from server.gamelog import rename_to_result
+from server.trainer import place_ball, set_play_mode
+
+if TYPE_CHECKING:  # pragma: no cover
+    from server.world import World
+
+
+class KeepawayReferee:
+    """Episode start, end detection, reset and ``.kwy`` logging in play_on."""
+
+    def __init__(self, world: "World") -> None:
+        sp = world.sp
+        self.region = Region(sp.keepaway_length, sp.keepaway_width)
+        self.judge = EpisodeJudge(self.region, sp.kickable_area)
+        self.episode = 0
+        self.start_time = 0
+        self.keepers = 0
+        self.takers = 0
+        self._wall_start = _time.monotonic()
+        self._started = _time.localtime()
+        self.log: KwyLog | None = None
+        if sp.keepaway and sp.keepaway_logging:
+            name = (sp.keepaway_log_fixed_name if sp.keepaway_log_fixed else "incomplete") + ".kwy"
+            os.makedirs(sp.keepaway_log_dir or ".", exist_ok=True)
+            self.log = KwyLog(os.path.join(sp.keepaway_log_dir or ".", name), append=False)
+
+    def play_mode_changed(self, world: "World", mode: str) -> None:
+        if world.sp.keepaway and mode == "play_on" and self.episode == 0:
+            self._first_episode(world)
+
+    def _first_episode(self, world: "World") -> None:
+        self.episode = 1
+        self.keepers = sum(1 for p in world.players if p.enabled and p.side == "l")
+        self.takers = sum(1 for p in world.players if p.enabled and p.side == "r")
+        self.start_time = world.time
+        if self.log is not None:
+            self.log.header(self.keepers, self.takers, self.region)
+        self.reset_field(world)
+
+    def analyse(self, world: "World") -> None:
+        sp = world.sp
+        if not sp.keepaway:
+            return
+        if world.play_mode != "play_on":
+            if sp.keepaway_start >= 0 and _time.monotonic() - self._wall_start > sp.keepaway_start:
+                set_play_mode(world, "play_on")
+            return
+        if self.episode == 0:
+            self._first_episode(world)
+            return
+        ball = (world.ball.x, world.ball.y)
+        keepers = [(p.x, p.y) for p in world.players if p.enabled and p.side == "l"]
+        takers = [(p.x, p.y) for p in world.players if p.enabled and p.side == "r"]
+        code = self.judge.judge(ball, keepers, takers)
+        if code is None:
+            return
+        if self.log is not None:
+            self.log.episode(self.start_time, world.time, code)
+        self.episode += 1
+        self.start_time = world.time
+        world.announce(RESET_MESSAGE)
+        self.reset_field(world)
+
+    def reset_field(self, world: "World") -> None:
+        """Start layout (keepers rotated over three corners, takers in the fourth), ball 4 m in
+        from its corner, velocities zeroed, body directions kept, stamina recovered."""
+        keepers = [p for p in world.players if p.enabled and p.side == "l"]
+        takers = [p for p in world.players if p.enabled and p.side == "r"]
+        lay = start_layout(world.rng_referee, len(keepers), len(takers), self.region,
+                           slots=self.keepers)
+        for p, (x, y) in zip(keepers + takers, lay.keepers + lay.takers):
+            p.x, p.y = x, y
+            p.vx = p.vy = p.ax = p.ay = 0.0
+        place_ball(world, *lay.ball)
+        world.recover_all()
+        self.judge.reset()
+
+    def close(self, world: "World") -> str | None:
+        """Close the ``.kwy``; rename a non-fixed log to the result name.  Returns its path."""
+        if self.log is None:
+            return None
+        self.log.close()
+        sp = world.sp
+        if not sp.keepaway_log_fixed:
+            self.log.path = rename_to_result(self.log.path, ".kwy", world, sp.keepaway_log_dated,
+                                             sp.log_date_format, self._started)
+        return self.log.path
