@@ -45,6 +45,7 @@ def save_weights(path: str, agent: SmdpAgent, meta: dict | None = None) -> None:
     os.makedirs(directory, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".", suffix=".tmp", dir=directory)
     try:
+        os.fchmod(fd, 0o644)
         with os.fdopen(fd, "wb") as f:
             np.savez(f, config=np.array(json.dumps(config, sort_keys=True)), slots=slots,
                      checks=table.data[slots], weights=agent.weights[slots],

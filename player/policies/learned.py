@@ -65,10 +65,11 @@ class LearnedPolicy:
         self._closed = False
 
     @classmethod
-    def from_args(cls, args: argparse.Namespace) -> "LearnedPolicy":
+    def from_args(cls, args: argparse.Namespace, exit_hooks: bool = True) -> "LearnedPolicy":
         """Build from the keeper's parsed arguments; load args.weights if it exists.
 
         Exits with a clear message when the weights file belongs to another configuration.
+        exit_hooks: save at interpreter exit and on SIGTERM (off for in-process tests).
         """
         n = getattr(args, "keepers", 3)
         m = getattr(args, "takers", 2)
@@ -98,7 +99,8 @@ class LearnedPolicy:
         if path and not learning and agent.coder.table.stored == 0:
             print(f"keeper: --no-learn with no usable weights in {path}: playing an "
                   f"untrained (uniformly random) policy", file=sys.stderr)
-        policy.install_exit_hooks()
+        if exit_hooks:
+            policy.install_exit_hooks()
         return policy
 
     # -- KeeperPolicy -------------------------------------------------------------------------
@@ -119,6 +121,7 @@ class LearnedPolicy:
         """Save on exit (once; later calls do nothing)."""
         if not self._closed:
             self._closed = True
+            atexit.unregister(self.close)
             self.save()
 
     # -- helpers ------------------------------------------------------------------------------
