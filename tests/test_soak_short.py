@@ -1,0 +1,39 @@
+"""The short form of the soak (issue 9) that CI runs: about 2.5 minutes of 3v2 learning in
+synchronous mode with every fault injected once and hostile datagrams on every port."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.mark.timeout(300)
+def test_short_soak(tmp_path):
+    run = tmp_path / "soak"
+    cmd = [sys.executable, "-m", "tests.soak", "--duration", "150", "--run-dir", str(run),
+           "--hostile-rate", "60", "--hostile-total", "20000", "--hostile-min", "5000",
+           "--save-every", "10", "--start-timeout", "60"]
+    p = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True, stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True)
+    try:
+        out, _ = p.communicate(timeout=280)
+    finally:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    summary = json.loads((run / "soak-summary.json").read_text())
+    assert summary["passed"], summary["problems"]
+    assert p.returncode == 0, out[-3000:]
+    injected = {f["fault"] for f in summary["faults"] if f.get("injected")}
+    assert {"kill -9 keeper", "kill -9 taker", "kill -9 coach", "SIGSTOP 3 s"} <= injected
+    assert summary["hostile"]["sent"] >= 5000
+    assert summary["kwy"] == {"contiguous": True, "durations_consistent": True, "chained": True}
