@@ -1,0 +1,283 @@
+"""Typed ``see`` messages: fast parsing for players, formatting for the server.
+
+A see is ``(see TIME ((NAME) V V ...) ...)``.  :func:`parse_see` returns a :class:`See` whose
+``objects`` are :class:`SeenObject` in message order (flags and goals, ball, players, lines).
+
+Speed: a see arrives every cycle or two for every player, so :func:`parse_see` turns the
+S-expression into JSON with C-level byte operations only (one ``bytes.translate`` and a few
+``bytes.replace``) and lets ``msgspec.json`` build the objects.  Anything the fast path does not
+recognise (other white space, unusual atoms, malformed input) goes through the exact parser
+:func:`protocol.sexp.parse`, which also reports the error offset; both paths give equal results.
+
+Objects keep their wire name in ``key``: the name's atoms joined by ``,`` with the quotes of
+team names written as ``'`` (``"f,c,t"``, ``"p,'Keepers',2,goalie"``, ``"B"``).  Properties
+decode it (``kind``, ``team``, ``unum``, ``goalie``, ``close``) and the values
+(``dist``, ``dir``, ``dist_chg``, ``dir_chg``, ``body``, ``head``, ``point_dir``, ``flag``), so the
+per-message cost is only paid for what a client reads.  Low-quality sees carry only a direction:
+then ``dist`` is None.
+
+Names per client version: :func:`landmark_name` and :func:`player_name` (short names
+``(f c)``/``(p "T" 2 goalie)`` from v6, long names ``(flag c)``/``(player T 2)`` before).
+"""
+
+from __future__ import annotations
+
+from typing import Iterable
+
+import msgspec
+
+from protocol.landmarks import Landmark, Line
+from protocol.sexp import ProtocolError, Quoted, fmt_num, parse
+
+__all__ = ["See", "SeenObject", "parse_see", "format_see", "landmark_name", "player_name", "close_name"]
+
+_Num = float | str | None
+
+
+class SeenObject(msgspec.Struct, array_like=True, gc=False):
+    """One object of a see message: wire name ``key`` and up to eight raw values ``v0..v7``.
+
+    Values are numbers, or the trailing ``"t"`` (tackling) / ``"k"`` (kicked) mark of players.
+    """
+
+    key: str
+    v0: _Num = None
+    v1: _Num = None
+    v2: _Num = None
+    v3: _Num = None
+    v4: _Num = None
+    v5: _Num = None
+    v6: _Num = None
+    v7: _Num = None
+
+    @classmethod
+    def make(cls, name: str, *values: float | str) -> "SeenObject":
+        """Build from a wire name (``"f c t"``, ``'p "Keepers" 2'``) and its values."""
+        if len(values) > 8:
+            raise ValueError("a seen object has at most 8 values")
+        return cls(name.replace(" ", ",").replace('"', "'"), *values)
+
+    # -- name
+    @property
+    def name(self) -> str:
+        """The wire name without parentheses, e.g. ``f c t`` or ``p "Keepers" 2 goalie``."""
+        return self.key.replace(",", " ").replace("'", '"')
+
+    @property
+    def kind(self) -> str:
+        """``f`` flag, ``g`` goal, ``b`` ball, ``p`` player, ``l`` line; capitals for close objects."""
+        return self.key[0]
+
+    @property
+    def close(self) -> bool:
+        """Outside the view cone but within visible_distance (``(F)``, ``(B)``, ``(P)``, ``(G)``)."""
+        return self.key[0].isupper()
+
+    @property
+    def team(self) -> str | None:
+        parts = self.key.split(",")
+        return parts[1].strip("'") if len(parts) > 1 and self.key[0] == "p" else None
+
+    @property
+    def unum(self) -> int:
+        """Uniform number, 0 when not seen."""
+        parts = self.key.split(",")
+        return int(parts[2]) if len(parts) > 2 and self.key[0] == "p" and parts[2].isdigit() else 0
+
+    @property
+    def goalie(self) -> bool:
+        return self.key.endswith(",goalie")
+
+    # -- values
+    def _nums(self) -> list[float]:
+        out = []
+        for v in (self.v0, self.v1, self.v2, self.v3, self.v4, self.v5, self.v6, self.v7):
+            if v is None or isinstance(v, str):
+                break
+            out.append(v)
+        return out
+
+    @property
+    def values(self) -> list[float | str]:
+        """All raw values in wire order."""
+        return [v for v in (self.v0, self.v1, self.v2, self.v3, self.v4, self.v5, self.v6, self.v7)
+                if v is not None]
+
+    @property
+    def dist(self) -> float | None:
+        """Distance, or None in a low-quality see (direction only)."""
+        return self.v0 if isinstance(self.v1, (int, float)) else None
+
+    @property
+    def dir(self) -> float:
+        """Direction relative to the observer's head (degrees)."""
+        return self.v1 if isinstance(self.v1, (int, float)) else self.v0
+
+    def _identified(self) -> bool:
+        return self.key[0] != "p" or self.unum > 0
+
+    @property
+    def dist_chg(self) -> float | None:
+        v = self.v2
+        return v if isinstance(v, (int, float)) and self._identified() else None
+
+    @property
+    def dir_chg(self) -> float | None:
+        v = self.v3
+        return v if isinstance(v, (int, float)) and self._identified() else None
+
+    @property
+    def body(self) -> float | None:
+        """Seen player's body direction relative to the observer's head (v4+)."""
+        v = self.v4
+        return v if isinstance(v, (int, float)) else None
+
+    @property
+    def head(self) -> float | None:
+        """Seen player's head direction relative to the observer's head (v5+)."""
+        v = self.v5
+        return v if isinstance(v, (int, float)) else None
+
+    @property
+    def point_dir(self) -> float | None:
+        """Pointing direction of a seen player (v8+, only while it points)."""
+        if self.key[0] != "p":
+            return None
+        v = self.v6 if self._identified() else self.v2
+        return v if isinstance(v, (int, float)) else None
+
+    @property
+    def flag(self) -> str | None:
+        """``"t"`` tackling or ``"k"`` kicked last cycle (players), else None."""
+        for v in (self.v2, self.v3, self.v6, self.v7):
+            if isinstance(v, str):
+                return v
+        return None
+
+    def wire(self) -> str:
+        """``((NAME) V ...)`` as rcssserver prints it."""
+        parts = ["((", self.name, ")"]
+        for v in (self.v0, self.v1, self.v2, self.v3, self.v4, self.v5, self.v6, self.v7):
+            if v is None:
+                break
+            parts.append(" ")
+            parts.append(v if isinstance(v, str) else fmt_num(v))
+        parts.append(")")
+        return "".join(parts)
+
+
+class See(msgspec.Struct, array_like=True, gc=False):
+    """A see message: cycle ``time`` and the seen objects in message order."""
+
+    time: int
+    objects: list[SeenObject]
+
+    def format(self, nul: bool = True) -> bytes:
+        return format_see(self.time, self.objects, nul)
+
+
+def format_see(time: int, objects: Iterable[SeenObject], nul: bool = True) -> bytes:
+    """Encode a see message exactly as rcssserver prints it."""
+    body = " ".join([o.wire() for o in objects])
+    text = f"(see {time} {body})" if body else f"(see {time})"
+    return text.encode("latin-1") + (b"\0" if nul else b"")
+
+
+# ---------------------------------------------------------------- names per version
+
+_LONG = {"f": "flag", "g": "goal", "b": "ball", "p": "player", "l": "line",
+         "F": "Flag", "G": "Goal", "B": "Ball", "P": "Player"}
+
+
+def landmark_name(lm: Landmark | Line, version: int) -> str:
+    """A flag, goal or line name for a client of ``version``."""
+    return lm.name if version >= 6 else lm.long_name
+
+
+def player_name(version: int, team: str | None = None, unum: int = 0, goalie: bool = False) -> str:
+    """A seen player's name: ``p "T" 2 goalie`` (v6+), ``player T 2`` (v1-v5, no goalie mark)."""
+    if version < 6:
+        return " ".join(["player"] + ([team] if team else []) + ([str(unum)] if team and unum else []))
+    out = "p"
+    if team:
+        out += f' "{team}"'
+        if unum:
+            out += f" {unum}"
+            if goalie:
+                out += " goalie"
+    return out
+
+
+def close_name(kind: str, version: int) -> str:
+    """Name of an object outside the view cone: ``F G B P`` (v6+) or ``Flag Goal Ball Player``."""
+    return kind if version >= 6 else _LONG[kind]
+
+
+def ball_name(version: int) -> str:
+    return "b" if version >= 6 else "ball"
+
+
+# ---------------------------------------------------------------- parsing
+
+def _json_table() -> bytes:
+    table = bytearray(range(256))
+    for c in b"[]{}\\'\t\n\r\x0b\x0c\x00\x01":
+        table[c] = 1  # JSON-significant or other white space: force the exact parser
+    table[ord(" ")] = ord(",")
+    table[ord(")")] = ord('"')  # closes the name string; object ends are rewritten before
+    table[ord('"')] = ord("'")
+    return bytes(table)
+
+
+_TO_JSON = _json_table()
+_DECODE = msgspec.json.Decoder(See).decode
+
+
+def parse_see(data: bytes) -> See:
+    """Parse a see message into a :class:`See`; :class:`ProtocolError` if it is not one."""
+    end = len(data)
+    if end and data[end - 1] == 0:
+        end -= 1
+    sp = data.find(b" ", 5, end)
+    if data.startswith(b"(see ") and sp > 5 and data.startswith(b" ((", sp) and end - sp > 6 \
+            and data[end - 2:end] == b"))":
+        body = (data[sp + 3:end - 2].translate(_TO_JSON)
+                .replace(b'",((', b'],["').replace(b",t]", b',"t"]').replace(b",k]", b',"k"]')
+                .replace(b"-0,", b"-0.0,").replace(b"-0]", b"-0.0]"))
+        if body[-2:] in (b",t", b",k"):
+            body = body[:-1] + b'"' + body[-1:] + b'"'
+        elif body[-3:] == b",-0":
+            body += b".0"
+        try:
+            return _DECODE(b"[" + data[5:sp] + b',[["' + body + b"]]]")
+        except (msgspec.DecodeError, msgspec.ValidationError):
+            pass
+    return _parse_see_exact(data)
+
+
+def _parse_see_exact(data: bytes) -> See:
+    exprs = parse(data)
+    if len(exprs) != 1:
+        raise ProtocolError("a see datagram holds one expression", 0)
+    e = exprs[0]
+    if len(e) < 2 or e[0] != "see" or not isinstance(e[1], int) or isinstance(e[1], bool):
+        raise ProtocolError("expected (see TIME ...)", 0)
+    objects = []
+    for item in e[2:]:
+        if not (isinstance(item, list) and item and isinstance(item[0], list) and item[0]):
+            raise ProtocolError("malformed see object", 0)
+        name, values = item[0], item[1:]
+        if len(values) > 8:
+            raise ProtocolError("too many values in a see object", 0)
+        for v in values:
+            if isinstance(v, list) or (isinstance(v, str) and v not in ("t", "k")):
+                raise ProtocolError(f"bad see value {v!r}", 0)
+        parts = []
+        for atom in name:
+            if isinstance(atom, list):
+                raise ProtocolError("nested see object name", 0)
+            parts.append(f"'{atom}'" if isinstance(atom, Quoted) else
+                         atom if isinstance(atom, str) else fmt_num(atom))
+        objects.append(SeenObject(",".join(parts), *[float(v) if not isinstance(v, str) else v
+                                                     for v in values]))
+    return See(e[1], objects)
