@@ -9,9 +9,9 @@ object goes through one place.
 
 from __future__ import annotations
 
-from math import atan2, cos, degrees, pi, radians, sin, sqrt
+from math import cos, degrees, pi, radians, sin, sqrt
 
-from .physics import ball_kickable, collisions, norm_deg
+from .physics import ball_kickable, collisions, norm_deg, th
 from .world import (STATE_CATCH, STATE_CATCH_FAULT, STATE_KICK, STATE_KICK_FAULT,
                     STATE_TACKLE, STATE_TACKLE_FAULT, Player, World)
 
@@ -100,7 +100,7 @@ def turn_neck(world: World, p: Player, moment: float) -> None:
 
 def _angle_from_body(p: Player, x: float, y: float) -> float:
     """Direction (rad) of a point relative to the committed body angle, in [-pi, pi]."""
-    a = atan2(y - p.y, x - p.x) - radians(p.body)
+    a = th(x - p.x, y - p.y) - radians(p.body)
     if a < -pi:
         a += 2 * pi
     elif a > pi:
@@ -193,7 +193,7 @@ def tackle(world: World, p: Player, arg: float, foul: bool = False) -> None:
     if foul:
         p.tackle_expires = 0
     power_rate = 1.0
-    ball_dir = abs(atan2(by, bx))
+    ball_dir = abs(th(bx, by))
     if p.version >= 12.0:
         angle = radians(_clamp(arg, sp.minmoment, sp.maxmoment))
         eff = (sp.max_back_tackle_power + (sp.max_tackle_power - sp.max_back_tackle_power)
@@ -270,7 +270,7 @@ def catch(world: World, p: Player, direction: float) -> None:
         ny = dy * f
         p.x += nx
         p.y += ny
-        p.body_next = degrees(atan2(ny, nx))
+        p.body_next = degrees(th(nx, ny))
         p.vx = p.vy = 0.0
         if world.play_mode not in PENALTY_MODES:
             world.announce("goalie_catch_ball_" + p.side)

@@ -6,9 +6,15 @@ the caller after the periodic sense_body, as rcssserver does in ``doSendSenseBod
 
 from __future__ import annotations
 
-from math import atan2, cos, degrees, radians, sin, sqrt
+from math import cos, degrees, radians, sin, sqrt
+
+from .physics import th
 
 from .world import COLLIDE_BALL, COLLIDE_PLAYER, COLLIDE_POST, Player, World
+
+
+_RAD2DEG = 180.0 / 3.141592653589793
+"""rcssserver keeps angles in radians: (int)(neck_rad * RAD2DEG) makes -30 deg print as -29."""
 
 
 def _trunc_deg(a: float) -> int:
@@ -31,12 +37,12 @@ def sense_body_message(world: World, p: Player) -> bytes:
     else:
         out.append(" (stamina %g %g)" % (p.stamina, p.effort))
     if v >= 6:
-        head = degrees(atan2(p.vy, p.vx) - radians(p.body) - radians(p.neck))
+        head = degrees(th(p.vx, p.vy) - radians(p.body) - radians(p.neck))
         out.append(" (speed %g %d)" % (q_speed, _trunc_deg(_norm(head))))
     else:
         out.append(" (speed %g)" % q_speed)
     if v >= 5:
-        out.append(f" (head_angle {int(p.neck)})")
+        out.append(f" (head_angle {int(radians(p.neck) * _RAD2DEG)})")
     out.append(f" (kick {p.kick_count}) (dash {p.dash_count}) (turn {p.turn_count})"
                f" (say {p.say_count})")
     if v >= 5:
@@ -58,7 +64,7 @@ def sense_body_message(world: World, p: Player) -> bytes:
             rx = dx * c - dy * s
             ry = dx * s + dy * c
             dist = round(sqrt(rx * rx + ry * ry) * 10.0) * 0.1
-            head_i = int(round(degrees(atan2(ry, rx)) * 10.0) * 0.1)
+            head_i = int(round(degrees(th(rx, ry)) * 10.0) * 0.1)
         out.append(f" (arm (movable {p.arm_movable}) (expires {p.arm_expires})"
                    f" (target %g {head_i}) (count {p.pointto_count}))" % dist)
         if p.attention_side is None:

@@ -42,6 +42,11 @@ def norm_deg(a: float) -> float:
     return a
 
 
+def th(x: float, y: float) -> float:
+    """Direction of a vector in radians; 0 for the zero vector (rcssserver's ``PVector::th``)."""
+    return 0.0 if x == 0.0 and y == 0.0 else atan2(y, x)
+
+
 def ball_kickable(world: World, p: Player) -> bool:
     """Ball centre within the player's kickable area (type size + margin + ball size)."""
     b = world.ball
@@ -152,7 +157,9 @@ def _apply_dash(world: World, p: Player) -> None:
         return
     total = min(total, p.stamina + pt.extra_stamina)
     lc2 = total * lc / (lc + rc)
-    rc2 = total * rc / (lc + rc)
+    # rcssserver divides by the already rescaled left share here; reproduced as is (it makes the
+    # legs unequal, hence a turn, once the dash is limited by stamina + extra_stamina).
+    rc2 = total * rc / (lc2 + rc)
     alx, aly = _leg_accel(world, p, lp, p.dash_ld, lc2)
     arx, ary = _leg_accel(world, p, rp, p.dash_rd, rc2)
     brad = radians(p.body)
@@ -401,7 +408,7 @@ def _posts(world: World, o, size: float) -> None:
             o.x = cx + dx
             o.y = cy + dy
         if o.vx != 0.0 or o.vy != 0.0:
-            th = atan2(cy - o.y, cx - o.x)
+            th = _th(cx - o.x, cy - o.y)
             o.vx, o.vy = _reflect(o.vx, o.vy, th)
         cx, cy = _nearest_post(sp, o.x, o.y)
         _post_collided(o)
@@ -420,9 +427,9 @@ def _posts(world: World, o, size: float) -> None:
         remx = nx - o.x
         remy = ny - o.y
         if second:
-            th = atan2(c2y - o.y, c2x - o.x)
+            th = _th(c2x - o.x, c2y - o.y)
         else:
-            th = atan2(cy - o.y, cx - o.x)
+            th = _th(cx - o.x, cy - o.y)
         # rcssserver adds polar(EPS, th + 180) with 180 taken as radians; reproduced as is.
         o.x += EPS * cos(th + 180.0)
         o.y += EPS * sin(th + 180.0)
@@ -432,12 +439,15 @@ def _posts(world: World, o, size: float) -> None:
         cx, cy = _nearest_post(sp, o.x, o.y)
         c2x, c2y = _nearest_post(sp, nx, ny)
         v = sqrt(o.vx * o.vx + o.vy * o.vy)
-        ra = atan2(remy, remx)
+        ra = _th(remx, remy)
         o.vx = v * cos(ra)
         o.vy = v * sin(ra)
         _post_collided(o)
     o.x = nx
     o.y = ny
+
+
+_th = th
 
 
 def _reflect(vx: float, vy: float, th: float) -> tuple[float, float]:
