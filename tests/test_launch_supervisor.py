@@ -255,3 +255,24 @@ def test_port_clash_is_reported(stack):
         s.close()
     assert p.returncode == 1
     assert f"port {port + 1} on 127.0.0.1 is already in use" in err and "--port" in err
+
+
+def test_external_keeper_slot_is_waited_for(stack):
+    port = free_base_port()
+    p, run = stack("--external-keepers", "1", "--episodes", "20", port=port)
+    ext = None
+    try:
+        assert wait_for(lambda: (run / "pids.json").exists() and len(children(run)) == 3, 30)
+        time.sleep(0.5)
+        assert set(children(run)) == {"server", "keeper-1", "keeper-2"}  # takers wait
+        ext = subprocess.Popen([sys.executable, str(ROOT / "examples" / "example_player.py"),
+                                "--port", str(port)], stdout=subprocess.PIPE, text=True,
+                               start_new_session=True)
+        out, err = p.communicate(timeout=30)
+        assert p.returncode == 0, err
+        assert "waiting for 1 external keepers to connect to 127.0.0.1" in out
+        assert "joined: (init l 3 before_kick_off)" in ext.stdout.readline()
+    finally:
+        if ext is not None:
+            os.killpg(ext.pid, signal.SIGKILL)
+            ext.wait(5)
