@@ -62,6 +62,8 @@ class SmdpAgent:
         self._empty_idx = np.zeros(0, dtype=np.int64)
         self._trace_idx = self._empty_idx
         self._trace_val = np.zeros(0)
+        # scratch flags over the memory, to drop traces of the available actions' tiles (lambda > 0)
+        self._mark = np.zeros(memory_size, dtype=bool) if config.lam > 0 else None
         self.last_action = -1
         self._q_last = 0.0
 
@@ -148,7 +150,10 @@ class SmdpAgent:
             return
         val = self._trace_val * lam
         available = block[:, :n_available * self.coder.tilings]
-        keep = (val >= self.config.min_trace) & ~np.isin(self._trace_idx, available)
+        mark = self._mark
+        mark[available] = True
+        keep = (val >= self.config.min_trace) & ~mark[self._trace_idx]
+        mark[available] = False
         self._trace_idx = np.concatenate((self._trace_idx[keep], chosen))
         self._trace_val = np.concatenate((val[keep], self._ones))
 

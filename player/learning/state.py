@@ -20,6 +20,8 @@ Distances are in metres, angles in degrees in [0, 180].
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 VARIANTS = ("full", "five", "plus-angles", "plus-random")
@@ -37,18 +39,14 @@ def _check_variant(variant: str) -> None:
         raise ValueError(f"unknown state variant {variant!r}; choose one of {', '.join(VARIANTS)}")
 
 
-def _angles_at(vertex: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Unsigned angle in degrees at `vertex` between vertex->a[i] and vertex->b[j], shape (len a, len b).
+def _angle_between(vx: float, vy: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """Unsigned angle in degrees at vertex v between v->a and v->b, in [0, 180].
 
     Computed from directions (atan2) so a point on the vertex gives a finite value, as UvA's
     getAngleBetweenPoints does.
     """
-    da = a - vertex
-    db = b - vertex
-    ta = np.arctan2(da[:, 1], da[:, 0])
-    tb = np.arctan2(db[:, 1], db[:, 0])
-    d = np.abs(ta[:, None] - tb[None, :])
-    return np.degrees(np.minimum(d, 2.0 * np.pi - d))
+    d = abs(math.atan2(ay - vy, ax - vx) - math.atan2(by - vy, bx - vx))
+    return math.degrees(min(d, 2.0 * math.pi - d))
 
 
 def state_vars(keepers_xy, takers_xy, center_xy=(0.0, 0.0), variant: str = "full",
@@ -58,26 +56,24 @@ def state_vars(keepers_xy, takers_xy, center_xy=(0.0, 0.0), variant: str = "full
     keepers_xy: (n, 2) positions, K1 first, the rest by increasing distance to K1.
     takers_xy: (m, 2) positions by increasing distance to K1. center_xy: the region's centre.
     rng: source of the plus-random variables (a fresh default generator if None).
+    Plain floats rather than small-array numpy: this runs every decision cycle.
     """
     _check_variant(variant)
-    k = np.asarray(keepers_xy, dtype=np.float64).reshape(-1, 2)
-    t = np.asarray(takers_xy, dtype=np.float64).reshape(-1, 2)
-    c = np.asarray(center_xy, dtype=np.float64).reshape(2)
+    k = np.asarray(keepers_xy, dtype=np.float64).reshape(-1, 2).tolist()
+    t = np.asarray(takers_xy, dtype=np.float64).reshape(-1, 2).tolist()
+    cx, cy = np.asarray(center_xy, dtype=np.float64).reshape(2).tolist()
     if len(k) < 2 or len(t) < 1:
         raise ValueError(f"need at least 2 keepers and 1 taker, got {len(k)} and {len(t)}")
-    k1 = k[0]
-    others = k[1:]
-    kt = others[:, None, :] - t[None, :, :]
-    full = np.concatenate((
-        [np.hypot(*(k1 - c))],
-        np.hypot(*(others - k1).T),
-        np.hypot(*(t - k1).T),
-        np.hypot(*(others - c).T),
-        np.hypot(*(t - c).T),
-        np.sqrt((kt * kt).sum(axis=2)).min(axis=1),
-        _angles_at(k1, others, t).min(axis=1),
-    ))
-    return variant_from_full(full, len(k), len(t), variant, rng)
+    hypot = math.hypot
+    (k1x, k1y), others = k[0], k[1:]
+    full = [hypot(k1x - cx, k1y - cy)]
+    full += [hypot(x - k1x, y - k1y) for x, y in others]
+    full += [hypot(x - k1x, y - k1y) for x, y in t]
+    full += [hypot(x - cx, y - cy) for x, y in others]
+    full += [hypot(x - cx, y - cy) for x, y in t]
+    full += [min(hypot(x - tx, y - ty) for tx, ty in t) for x, y in others]
+    full += [min(_angle_between(k1x, k1y, x, y, tx, ty) for tx, ty in t) for x, y in others]
+    return variant_from_full(np.array(full), len(k), len(t), variant, rng)
 
 
 def variant_from_full(full: np.ndarray, n: int, m: int, variant: str = "full",
