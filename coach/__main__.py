@@ -1,0 +1,103 @@
+"""``python -m coach``: the keepaway coach, run as the server's trainer (offline coach).
+
+    python -m coach --keepers 3 --takers 2 --field 20 --log run/keepaway.kwy \\
+        [--host 127.0.0.1] [--port 6001] [--seed S] [--wait-players N] [--verbose]
+
+Connects to the trainer port (the server must run with ``server::coach=1``), turns its eye on,
+waits until ``--wait-players`` players (default keepers + takers) are on the pitch, then runs
+episodes forever: start layout by ``move``, ``play_on``, end detection on every
+``see_global``, reset with ``training Keepaway 1``.  Episodes are appended to ``--log`` (a
+restarted coach continues the numbering) and flushed one by one.  In synchronous mode every
+``(think)`` is answered with ``(done)``.  SIGTERM / SIGINT end it cleanly.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import signal
+import sys
+
+from coach.rules import KwyLog, Region
+from coach.runner import KeepawayCoach
+from coach.session import SessionError, TrainerSession, parse_see_global, parse_team_names
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(prog="python -m coach", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--keepers", type=int, default=3)
+    ap.add_argument("--takers", type=int, default=2)
+    ap.add_argument("--field", type=float, default=20.0, help="side of the square region (m)")
+    ap.add_argument("--length", type=float, default=None, help="region length, if not square")
+    ap.add_argument("--width", type=float, default=None, help="region width, if not square")
+    ap.add_argument("--log", required=True, help=".kwy file (appended to)")
+    ap.add_argument("--host", default="127.0.0.1")
+    ap.add_argument("--port", type=int, default=6001, help="the server's trainer port")
+    ap.add_argument("--seed", type=int, default=None)
+    ap.add_argument("--wait-players", type=int, default=None,
+                    help="players on the pitch before the first episode (default keepers+takers)")
+    ap.add_argument("--connect-timeout", type=float, default=60.0)
+    ap.add_argument("--verbose", action="store_true", help="episode lines on stderr")
+    return ap.parse_args(argv)
+
+
+def _say(msg: str) -> None:
+    print(f"coach: {msg}", file=sys.stderr, flush=True)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    stop = []
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, lambda *_: stop.append(True))
+    session = TrainerSession(args.host, args.port)
+    try:
+        session.connect(args.connect_timeout, _say if args.verbose else None)
+    except SessionError as e:
+        _say(str(e))
+        session.close()
+        return 1
+    log = KwyLog(args.log)
+    region = Region(args.length or args.field, args.width or args.field)
+    coach = KeepawayCoach(region, log, random.Random(args.seed),
+                          args.wait_players if args.wait_players is not None
+                          else args.keepers + args.takers,
+                          session.sp.kickable_area, _say if args.verbose else None)
+    session.send("(eye on)")
+    session.send("(ear on)")
+    if args.verbose:
+        _say(f"connected to {session.peer}; next episode {log.next_episode}")
+    try:
+        while not stop:
+            data = session.recv(0.5)
+            if data is None:
+                continue
+            if data.startswith(b"(see_global"):
+                seen = parse_see_global(data)
+                if seen is None:
+                    continue
+                if coach.needs_team_names(seen):
+                    session.send("(team_names)")
+                for cmd in coach.on_see(seen):
+                    session.send(cmd)
+            elif data == b"(think)":
+                session.send("(done)")
+            elif data.startswith(b"(ok team_names"):
+                coach.sides.update(parse_team_names(data) or {})
+            elif data.startswith(b"(hear referee "):
+                # (hear referee T MSG): play-mode changes and referee events; anything but
+                # play_on means play has stopped and the next cycle restarts it
+                parts = data.decode("latin-1").rstrip(")").split()
+                if len(parts) == 4:
+                    coach.play_on = parts[3] == "play_on"
+    finally:
+        session.send("(eye off)")
+        log.close()
+        session.close()
+        if args.verbose:
+            _say(f"stopped after {coach.episodes_done} episodes")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,97 @@
+"""Keepaway episodes run from the trainer's view: what the coach process decides each cycle.
+
+Pure logic: fed one ``see_global`` at a time, it returns the trainer commands to send.  The
+rules (layout, end test, log format) are :mod:`coach.rules`, shared with the server's
+built-in referee, so the two give the same episodes.
+"""
+
+from __future__ import annotations
+
+import random
+from typing import Callable
+
+from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyLog, Region, start_layout
+from coach.session import Seen
+
+
+def _num(x: float) -> str:
+    return repr(float(x))
+
+
+class KeepawayCoach:
+    """Waits for the players, starts the first episode, then judges every cycle.
+
+    ``sides`` maps team names to 'l'/'r' (from ``(team_names)``); keepers are the left team.
+    """
+
+    def __init__(self, region: Region, log: KwyLog, rng: random.Random, wait_players: int,
+                 kickable_area: float, say: Callable[[str], None] | None = None) -> None:
+        self.region = region
+        self.log = log
+        self.rng = rng
+        self.wait_players = wait_players
+        self.judge = EpisodeJudge(region, kickable_area)
+        self.sides: dict[str, str] = {}
+        self.running = False
+        self.keepers = 0
+        self.takers = 0
+        self.start_time = 0
+        self.play_on = False
+        self.episodes_done = 0
+        self._say = say or (lambda _m: None)
+
+    def _by_side(self, seen: Seen, side: str) -> list[tuple[int, float, float, float]]:
+        out: list[tuple[int, float, float, float]] = []
+        for team, players in seen.players.items():
+            if self.sides.get(team) == side:
+                out.extend(players)
+        out.sort()
+        return out
+
+    def needs_team_names(self, seen: Seen) -> bool:
+        return any(t not in self.sides for t in seen.players)
+
+    def on_see(self, seen: Seen) -> list[str]:
+        """Commands for this cycle: the reset after an episode end, or the first start."""
+        keepers = self._by_side(seen, "l")
+        takers = self._by_side(seen, "r")
+        if not self.running:
+            if len(keepers) + len(takers) < self.wait_players or not keepers:
+                return []
+            self.running = True
+            self.keepers, self.takers = len(keepers), len(takers)
+            self.log.header(self.keepers, self.takers, self.region)
+            self.start_time = seen.time
+            cmds = self._reset(keepers, takers, announce=False)
+            if not self.play_on:
+                cmds.append("(change_mode play_on)")
+            return cmds
+        code = self.judge.judge(seen.ball, [(x, y) for _u, x, y, _b in keepers],
+                                [(x, y) for _u, x, y, _b in takers])
+        cmds: list[str] = []
+        if not self.play_on:
+            cmds.append("(change_mode play_on)")
+        if code is None:
+            return cmds
+        n = self.log.episode(self.start_time, seen.time, code)
+        self.episodes_done += 1
+        self._say(f"episode {n}\t{self.start_time}\t{seen.time}\t{seen.time - self.start_time}\t{code}")
+        self.start_time = seen.time
+        return cmds + self._reset(keepers, takers, announce=True)
+
+    def _reset(self, keepers, takers, announce: bool) -> list[str]:
+        """Moves for the start layout (velocity zeroed, body kept: rounded to the degree the
+        see_global gives), the ball, stamina recovery and the reset message."""
+        lay = start_layout(self.rng, len(keepers), len(takers), self.region, slots=self.keepers)
+        names = {v: k for k, v in self.sides.items()}
+        cmds = []
+        for side, players, spots in (("l", keepers, lay.keepers), ("r", takers, lay.takers)):
+            for (unum, _x, _y, body), (x, y) in zip(players, spots):
+                cmds.append(f"(move (player {names[side]} {unum}) {_num(x)} {_num(y)} {body:g} 0 0)")
+        bx, by = lay.ball
+        cmds.append(f"(move (ball) {_num(bx)} {_num(by)} 0 0 0)")
+        cmds.append("(recover)")
+        if announce:
+            cmds.append(f"(say {RESET_MESSAGE})")
+        self.judge.reset()
+        return cmds

@@ -1,0 +1,138 @@
+"""A trainer (offline coach) client over UDP: the init handshake and the message stream.
+
+Works against our server and against rcssserver started with ``server::coach=1``.  The
+handshake goes to the trainer port; every later datagram goes to the address the ``(init ok)``
+came from (rcssserver answers from a new per-client socket).
+"""
+
+from __future__ import annotations
+
+import socket
+import time
+from dataclasses import dataclass, field
+
+from protocol.params import ServerParam
+from protocol.sexp import ProtocolError, parse1
+
+VERSION = 15
+"""Trainer protocol version we speak: named parameters, see_global with v13+ player flags."""
+
+
+class SessionError(RuntimeError):
+    """The server refused the trainer or never answered."""
+
+
+@dataclass
+class Seen:
+    """One ``see_global``: cycle, ball position and enabled players by team name."""
+
+    time: int
+    ball: tuple[float, float]
+    players: dict[str, list[tuple[int, float, float, float]]] = field(default_factory=dict)
+    """team name -> [(unum, x, y, body degrees)]"""
+
+
+def parse_see_global(data: bytes) -> Seen | None:
+    """``(see_global T ((g r) ..) ((b) X Y VX VY) ((p "TEAM" UNUM [goalie]) X Y ...) ...)``."""
+    try:
+        e = parse1(data)
+    except ProtocolError:
+        return None
+    if len(e) < 2 or e[0] != "see_global" or not isinstance(e[1], int):
+        return None
+    seen = Seen(e[1], (0.0, 0.0))
+    for obj in e[2:]:
+        if not isinstance(obj, list) or len(obj) < 3 or not isinstance(obj[0], list):
+            continue
+        name = obj[0]
+        try:
+            if name == ["b"]:
+                seen.ball = (float(obj[1]), float(obj[2]))
+            elif name and name[0] == "p" and len(name) >= 3 and len(obj) >= 7:
+                seen.players.setdefault(str(name[1]), []).append(
+                    (int(name[2]), float(obj[1]), float(obj[2]), float(obj[5])))
+        except (TypeError, ValueError):
+            continue
+    return seen
+
+
+def parse_team_names(data: bytes) -> dict[str, str] | None:
+    """``(ok team_names (team l NAME) (team r NAME))`` -> {name: side}."""
+    try:
+        e = parse1(data)
+    except ProtocolError:
+        return None
+    if e[:2] != ["ok", "team_names"]:
+        return None
+    return {str(t[2]): t[1] for t in e[2:] if isinstance(t, list) and len(t) == 3 and t[0] == "team"}
+
+
+class TrainerSession:
+    """A connected trainer.  ``recv`` returns one datagram (NUL stripped) or None on timeout."""
+
+    def __init__(self, host: str, port: int) -> None:
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1" if host in ("127.0.0.1", "localhost") else "", 0))
+        self.server = (host, port)
+        self.peer: tuple[str, int] | None = None
+        self.sp = ServerParam()
+        self.pending: list[bytes] = []
+
+    def connect(self, timeout: float = 60.0, log=None) -> None:
+        """Send ``(init (version 15))`` until ``(init ok)`` arrives; read the parameters."""
+        deadline = time.monotonic() + timeout
+        self.sock.settimeout(0.5)
+        last_error = ""
+        while time.monotonic() < deadline:
+            self.sock.sendto(b"(init (version %d))\0" % VERSION, self.server)
+            try:
+                data, addr = self.sock.recvfrom(65536)
+            except (socket.timeout, ConnectionRefusedError):
+                continue
+            text = data.rstrip(b"\0")
+            if text == b"(init ok)":
+                self.peer = addr
+                break
+            last_error = text.decode("latin-1", "replace")
+            if log:
+                log(f"trainer init refused: {last_error}; retrying")
+            time.sleep(0.5)
+        else:
+            raise SessionError(f"no trainer session at {self.server}: {last_error or 'no answer'}")
+        # the parameter messages follow the init reply; server_param gives kickable_area
+        while True:
+            data = self.recv(0.5)
+            if data is None:
+                break
+            if data.startswith(b"(server_param"):
+                try:
+                    self.sp = ServerParam.from_message(data)
+                except (ProtocolError, ValueError):
+                    pass
+            elif not data.startswith((b"(player_param", b"(player_type", b"(change_player_type")):
+                self.pending.append(data)
+                break
+
+    def send(self, text: str) -> None:
+        if self.peer is not None:
+            try:
+                self.sock.sendto(text.encode("latin-1") + b"\0", self.peer)
+            except OSError:
+                pass
+
+    def recv(self, timeout: float | None = None) -> bytes | None:
+        if self.pending:
+            return self.pending.pop(0)
+        if timeout is not None:
+            self.sock.settimeout(timeout)
+        try:
+            data, addr = self.sock.recvfrom(65536)
+        except (socket.timeout, ConnectionRefusedError, ConnectionResetError):
+            return None
+        if self.peer is not None and addr != self.peer:
+            return None
+        end = data.find(b"\0")
+        return data if end < 0 else data[:end]
+
+    def close(self) -> None:
+        self.sock.close()
