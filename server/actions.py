@@ -2,16 +2,17 @@
 
 Arguments arrive already parsed (numbers in degrees / power units).  Main actions honour the
 one-per-cycle rule through ``Player.main_action``.  Functions return a reply datagram text
-(``"(warning ...)"`` / ``"(error ...)"``) when rcssserver answers, else ``None``.  The trainer's
-placement rules (``place_player``, ``place_ball``) live here too so that every way of moving an
-object goes through one place.
+(``"(warning ...)"`` / ``"(error ...)"``) when rcssserver answers, else ``None``.  Trainer
+placements are ``server.trainer``'s.
 """
 
 from __future__ import annotations
 
 from math import cos, degrees, pi, radians, sin, sqrt
 
+from . import see_timing
 from .physics import ball_kickable, collisions, norm_deg, th
+from .see_math import RAD2DEG
 from .world import (STATE_CATCH, STATE_CATCH_FAULT, STATE_KICK, STATE_KICK_FAULT,
                     STATE_TACKLE, STATE_TACKLE_FAULT, Player, World)
 
@@ -325,39 +326,17 @@ def move(world: World, p: Player, x: float, y: float) -> str | None:
     return reply
 
 
-def change_view(p: Player, sp, width: str, quality: str | None) -> None:
-    """``(change_view WIDTH [QUALITY])``; synch-see players may not choose low quality."""
-    if p.synch_see and quality == "low":
-        return
-    base = sp.visible_angle
-    if p.synch_see:
-        angle, interval = {"narrow": (base * (2.0 / 3.0), 1), "normal": (base * (4.0 / 3.0), 2),
-                           "wide": (base * 2.0, 3)}[width]
-    else:
-        angle, interval = {"narrow": (base / 2.0, 2), "normal": (base, 4),
-                           "wide": (base * 2.0, 8)}[width]
-    p.visible_angle = angle
-    p.see_interval = interval
-    p.view_width = width
-    if quality == "low":
-        p.see_interval //= 2
-        p.view_quality = "low"
-    else:
-        p.view_quality = "high"
-        if quality is None:
-            half = angle * 0.5
-            p.focus_dir = _clamp(p.focus_dir, -half, half)
-    p.change_view_count += 1
+def change_view(world: World, p: Player, width: str, quality: str | None) -> None:
+    """``(change_view WIDTH [QUALITY])`` by ``server.see_timing``'s rules; keeps
+    ``Player.visible_angle`` (degrees, read by monitors) in step."""
+    if see_timing.change_view(world.sp, p, width, quality):
+        p.visible_angle = see_timing.view_angle(world.sp, p) * RAD2DEG
 
 
-def set_synch_see(p: Player, sp) -> None:
-    """Switch a player to synchronous see (automatic for v18+)."""
-    base = sp.visible_angle
-    p.visible_angle, p.see_interval = {"narrow": (base * (2.0 / 3.0), 1),
-                                       "normal": (base * (4.0 / 3.0), 2),
-                                       "wide": (base * 2.0, 3)}[p.view_width]
-    p.synch_see = True
-    p.view_quality = "high"
+def set_synch_see(world: World, p: Player) -> None:
+    """Switch a player to synchronous see (the command, and automatically for v18+)."""
+    see_timing.synch_see_on(p)
+    p.visible_angle = see_timing.view_angle(world.sp, p) * RAD2DEG
 
 
 def change_focus(p: Player, dist: float, direction: float) -> None:
@@ -457,26 +436,3 @@ def say(world: World, p: Player, text: str) -> None:
         return
     world.says.append((p, text))
     p.say_count += 1
-
-
-def place_player(world: World, p: Player, x: float, y: float, body: float | None = None,
-                 vx: float | None = None, vy: float | None = None) -> None:
-    """Trainer move: world coordinates; body (deg) and velocity only when given; then collisions."""
-    p.x = x
-    p.y = y
-    if body is not None:
-        p.body = p.body_next = body
-    if vx is not None:
-        p.vx = vx
-        p.vy = vy if vy is not None else 0.0
-    collisions(world)
-
-
-def place_ball(world: World, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
-    """Trainer/referee ball placement: position and velocity, acceleration cleared."""
-    b = world.ball
-    b.x = x
-    b.y = y
-    b.vx = vx
-    b.vy = vy
-    b.ax = b.ay = 0.0

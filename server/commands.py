@@ -227,7 +227,7 @@ def _change_view(world, p, a):
         if a[1] not in ("high", "low"):
             raise _Fault
         q = a[1]
-    actions.change_view(p, world.sp, a[0], q)
+    actions.change_view(world, p, a[0], q)
 
 
 def _pointto(world, p, a):
@@ -297,7 +297,7 @@ def _score(world, p):
 
 
 def _synch_see(world, p):
-    actions.set_synch_see(p, world.sp)
+    actions.set_synch_see(world, p)
     return b"(ok synch_see)"
 
 

@@ -95,7 +95,7 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
     if p.stamina == 0.0 and p.effort == 0.0:
         world.recover(p)
     if version >= 18:
-        actions.set_synch_see(p, sp)
+        actions.set_synch_see(world, p)
     return p
 
 

@@ -104,8 +104,8 @@ class Player:
     Body: ``stamina``, ``effort``, ``recovery``, ``capacity`` (stamina capacity left).
 
     Sensing: ``view_width`` 'narrow'|'normal'|'wide', ``view_quality`` 'high'|'low',
-    ``visible_angle`` (deg, the whole view cone for the current width and see mode),
-    ``see_interval`` (visual ticks, or cycles in synch-see mode, between sees), ``synch_see``
+    ``visible_angle`` (deg, the whole view cone for the current width and see mode; rules in
+    ``server.see_timing``), ``synch_see``
     (sees once per cycle-based interval, automatic for v18+), ``gaussian_see``, ``see_count``
     (visual ticks/cycles since the last see, for the see schedule), ``focus_dist`` (m) and
     ``focus_dir`` (deg relative to the head) from change_focus, ``ear`` flags
@@ -140,7 +140,7 @@ class Player:
         "side", "unum", "team", "version", "goalie", "ptype", "type_id", "enabled",
         "x", "y", "vx", "vy", "ax", "ay", "body", "neck", "body_next", "neck_next",
         "stamina", "effort", "recovery", "capacity",
-        "view_width", "view_quality", "visible_angle", "see_interval", "synch_see", "gaussian_see", "see_count",
+        "view_width", "view_quality", "visible_angle", "synch_see", "gaussian_see", "see_count",
         "focus_dist", "focus_dir",
         "ear_our_full", "ear_our_part", "ear_opp_full", "ear_opp_part",
         "hear_cap_our", "hear_cap_opp", "attention_side", "attention_unum",
@@ -170,7 +170,6 @@ class Player:
         self.view_width = "normal"
         self.view_quality = "high"
         self.visible_angle = 90.0
-        self.see_interval = 4
         self.synch_see = False
         self.gaussian_see = False
         self.see_count = 0

@@ -3,8 +3,8 @@ every see_global / sense_body / fullstate value to the printed precision.
 
 The captures (../shared/conformance/physics_norand*_v15.txt) record a trainer placing objects and
 players sending scripted commands in synchronous mode.  We apply the same inputs in the same
-order (player datagrams through ``server.commands.execute``, trainer placements through
-``server.actions.place_*``) and step whenever the captured server stepped (the first sensor
+order (player datagrams through ``server.commands.execute``, the trainer's through
+``server.trainer.Trainer``) and step whenever the captured server stepped (the first sensor
 message after a think phase).
 """
 
@@ -18,7 +18,8 @@ import pytest
 
 from protocol.params import PlayerParam, apply_overrides, generate_player_types
 from protocol.sexp import parse1
-from server import actions, commands, physics, roster
+from server import commands, physics, roster
+from server.trainer import Trainer
 from server.body import sense_body_message
 from server.world import World
 
@@ -43,28 +44,6 @@ def _close(mine: float, printed: str) -> bool:
         return abs(mine) < 1e-9
     tol = 0.5 * 10.0 ** (math.floor(math.log10(abs(theirs))) - 5)
     return abs(mine - theirs) <= tol * 1.000001
-
-
-def _trainer(world: World, msg: str) -> None:
-    e = parse1(msg)
-    if e[0] == "move":
-        obj = e[1]
-        nums = [float(x) for x in e[2:]]
-        if obj == ["ball"]:
-            if len(nums) == 2:
-                actions.place_ball(world, nums[0], nums[1])
-            else:
-                actions.place_ball(world, nums[0], nums[1], nums[3], nums[4])
-        else:
-            side = world.side_of(obj[1])
-            p = world.player(side, int(obj[2]))
-            body = nums[2] if len(nums) >= 3 else None
-            vx, vy = (nums[3], nums[4]) if len(nums) == 5 else (None, None)
-            actions.place_player(world, p, nums[0], nums[1], body, vx, vy)
-    elif e[0] == "change_mode":
-        world.change_play_mode(e[1])
-    elif e[0] == "recover":
-        world.recover_all()
 
 
 def _check_see_global(world: World, msg: str, where: str, errors: list[str]) -> None:
@@ -140,6 +119,7 @@ def replay(path: Path) -> tuple[int, list[str]]:
     bodies: dict[str, str] = {}
     thinking = False
     pending: list = []
+    trainer = Trainer(15.0)
     checked = 0
     errors: list[str] = []
     for line in text.splitlines():
@@ -167,7 +147,7 @@ def replay(path: Path) -> tuple[int, list[str]]:
             # previous step: apply a think phase's commands only when its step comes.
             for p, cmd in pending:
                 if p is None:
-                    _trainer(world, cmd)
+                    trainer.handle(world, cmd.encode() + b"\0")
                 else:
                     commands.execute(world, p, cmd.encode() + b"\0")
             pending.clear()
