@@ -95,54 +95,53 @@ def _templates(version: int) -> tuple[str, ...]:
 
 
 @lru_cache(maxsize=None)
-def _layout(templates: tuple[str, ...]) -> tuple[re.Pattern, tuple[str, ...]]:
+def _layout(version: int) -> tuple[re.Pattern, tuple, str, tuple[str, ...]]:
+    """Compiled parse pattern, converters, %-format string and field names for one version."""
     names: list[str] = []
-    parts = [r"\(sense_body (-?\d+)"]
-    for tmpl in templates:
+    regex = [r"\(sense_body (-?\d+)"]
+    fmt = ["(sense_body %d"]
+    for tmpl in _templates(version):
         pos = 0
         for m in _FIELD.finditer(tmpl):
-            parts.append(re.escape(tmpl[pos:m.start()]))
+            lit = tmpl[pos:m.start()]
+            regex.append(re.escape(lit))
+            fmt.append(lit.replace("%", "%%") + "%s")
             name = m.group(1)
             names.append(name)
-            parts.append(_GROUP.get(name, r"([^ ()]+)"))
+            regex.append(_GROUP.get(name, r"([^ ()]+)"))
             pos = m.end()
-        parts.append(re.escape(tmpl[pos:]))
-    parts.append(r"\)\x00?\Z")
-    return re.compile("".join(parts).encode()), tuple(names)
+        regex.append(re.escape(tmpl[pos:]))
+        fmt.append(tmpl[pos:])
+    regex.append(r"\)\x00?\Z")
+    fmt.append(")")
+    convs = tuple(_bytes_str if n in _STR_FIELDS else float if n in _FLOAT_FIELDS else int for n in names)
+    return re.compile("".join(regex).encode()), convs, "".join(fmt), tuple(names)
 
 
-def _conv(name: str, text: bytes):
-    if name in _STR_FIELDS:
-        return text.decode("ascii")
-    if name in _FLOAT_FIELDS:
-        return float(text)
-    return int(text)
+def _bytes_str(text: bytes) -> str:
+    return text.decode("ascii")
 
 
 def parse_sense_body(data: bytes, version: int = 19) -> SenseBody:
     """Parse a sense_body as sent to a client of ``version``; :class:`ProtocolError` if malformed."""
-    pattern, names = _layout(_templates(version))
+    pattern, convs, _fmt, names = _layout(version)
     m = pattern.match(data)
     if m is None:
         raise ProtocolError(f"not a v{version} sense_body", 0)
     groups = m.groups()
     try:
-        fields = {name: _conv(name, g) for name, g in zip(names, groups[1:])}
-        return SenseBody(time=int(groups[0]), **fields)
+        return SenseBody(int(groups[0]), **{n: c(g) for n, c, g in zip(names, convs, groups[1:])})
     except (ValueError, UnicodeDecodeError) as e:
         raise ProtocolError(f"bad sense_body value: {e}", 0) from None
 
 
 def format_sense_body(sb: SenseBody, version: int = 19, nul: bool = True) -> bytes:
     """Encode ``sb`` as rcssserver sends it to a client of ``version``."""
-    values = {}
-    out = [f"(sense_body {sb.time}"]
-    for tmpl in _templates(version):
-        for name in _FIELD.findall(tmpl):
-            v = getattr(sb, name)
-            if v is None:
-                raise ValueError(f"v{version} sense_body needs {name}")
-            values[name] = v if isinstance(v, str) else fmt_num(v)
-        out.append(tmpl.format_map(values))
-    out.append(")")
-    return "".join(out).encode("ascii") + (b"\0" if nul else b"")
+    _pattern, _convs, fmt, names = _layout(version)
+    values = [sb.time]
+    for name in names:
+        v = getattr(sb, name)
+        if v is None:
+            raise ValueError(f"v{version} sense_body needs {name}")
+        values.append(v if v.__class__ is str else fmt_num(v))
+    return (fmt % tuple(values)).encode("ascii") + (b"\0" if nul else b"")
