@@ -28,6 +28,7 @@ import re
 from typing import TYPE_CHECKING, Iterable
 
 from protocol.sexp import fmt_num
+from server.physics import collisions
 from server.world import PLAY_MODE_ID, TEAM_SIZE
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -84,7 +85,8 @@ def place_ball(world: "World", x: float, y: float, vx: float = 0.0, vy: float = 
 def move_player(world: "World", side: str | None, unum: int, x: float, y: float,
                 body: float | None = None, vel: tuple[float, float] | None = None) -> bool:
     """``Stadium::movePlayer``: place a connected player, optionally turning it and setting its
-    velocity (degrees; acceleration kept).  False if there is no such player."""
+    velocity (degrees; acceleration kept), then separate colliding objects.  False if there is
+    no such player."""
     if side not in ("l", "r") or not 1 <= unum <= TEAM_SIZE:
         return False
     p = world.player(side, unum)
@@ -95,6 +97,7 @@ def move_player(world: "World", side: str | None, unum: int, x: float, y: float,
         p.body = p.body_next = body
     if vel is not None:
         p.vx, p.vy = vel
+    collisions(world)
     return True
 
 
