@@ -36,7 +36,7 @@ def server_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
 def coach_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
     return [sys.executable, "-m", "coach", "--keepers", str(args.keepers),
             "--takers", str(args.takers), "--field", f"{args.field:g}",
-            "--log", str(run_dir / "keepaway.kwy"), "--host", _client_host(args),
+            "--log", str(run_dir / "keepaway.kwy"), "--host", client_host(args),
             "--port", str(args.port + 1), "--seed", str(args.seed + 1)]
 
 
@@ -45,7 +45,7 @@ def weights_path(run_dir: Path, unum: int) -> Path:
 
 
 def keeper_argv(args: argparse.Namespace, run_dir: Path, unum: int) -> list[str]:
-    argv = [sys.executable, "-m", "player.keeper", "--host", _client_host(args),
+    argv = [sys.executable, "-m", "player.keeper", "--host", client_host(args),
             "--port", str(args.port), "--keepers", str(args.keepers),
             "--takers", str(args.takers), "--field", f"{args.field:g}",
             "--policy", args.keeper_policy, "--seed", str(args.seed + 100 + unum)]
@@ -56,12 +56,12 @@ def keeper_argv(args: argparse.Namespace, run_dir: Path, unum: int) -> list[str]
 
 
 def taker_argv(args: argparse.Namespace, unum: int) -> list[str]:
-    return [sys.executable, "-m", "player.taker", "--host", _client_host(args),
+    return [sys.executable, "-m", "player.taker", "--host", client_host(args),
             "--port", str(args.port), "--keepers", str(args.keepers),
             "--takers", str(args.takers), "--field", f"{args.field:g}",
             "--policy", args.taker_policy, "--seed", str(args.seed + 200 + unum)]
 
 
-def _client_host(args: argparse.Namespace) -> str:
+def client_host(args: argparse.Namespace) -> str:
     """Where our own clients reach the server (a wildcard bind is reached on loopback)."""
     return "127.0.0.1" if args.host in ("0.0.0.0", "", "::") else args.host

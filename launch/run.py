@@ -93,7 +93,7 @@ class Run:
         if busy:
             raise ChildFailed(self._clash_message(busy))
         self._start_server()
-        with MonitorProbe(commands._client_host(a), a.port) as probe:
+        with MonitorProbe(commands.client_host(a), a.port) as probe:
             for i, k in enumerate(self.keepers, 1):
                 self._start_player(probe, k, left=i, right=0)
             if a.external_keepers:
@@ -148,7 +148,7 @@ class Run:
         a = self.args
         n = a.external_keepers if what == "keepers" else a.external_takers
         self.say(f"launch: waiting for {n} external {what} to connect to "
-                 f"{commands._client_host(a)}:{a.port} (team name '{what}'; Ctrl-C to stop)")
+                 f"{commands.client_host(a)}:{a.port} (team name '{what}'; Ctrl-C to stop)")
         while True:
             try:
                 probe.wait_for(left, right, 10.0, alive=lambda: self.server.alive)

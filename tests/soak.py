@@ -56,7 +56,12 @@ def rss_kb(pid: int) -> int | None:
 
 
 def udp_ports(pid: int) -> list[int]:
-    """Local UDP ports of a process, from /proc (socket inodes of its fds)."""
+    """Local UDP ports of a process."""
+    return [port for _addr, port in udp_sockets(pid)]
+
+
+def udp_sockets(pid: int) -> list[tuple[str, int]]:
+    """(local IPv4 address, port) of each UDP socket of a process, from /proc."""
     inodes = set()
     try:
         for fd in os.listdir(f"/proc/{pid}/fd"):
@@ -73,7 +78,9 @@ def udp_ports(pid: int) -> list[int]:
         for line in Path("/proc/net/udp").read_text().splitlines()[1:]:
             f = line.split()
             if len(f) > 9 and f[9] in inodes:
-                ports.append(int(f[1].split(":")[1], 16))
+                addr, port = f[1].split(":")
+                ip = ".".join(str(int(addr[i:i + 2], 16)) for i in (6, 4, 2, 0))
+                ports.append((ip, int(port, 16)))
     except OSError:
         pass
     return ports
@@ -312,6 +319,7 @@ class Soak:
         self.launcher: subprocess.Popen | None = None
         self.hostile: Hostile | None = None
         self._own: list[tuple[str, int]] = []
+        self.server_binds: list[str] = []
         self._t_targets = 0.0
 
     def children(self) -> dict[str, int]:
@@ -345,6 +353,11 @@ class Soak:
         self.launcher = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True,
                                          stdout=subprocess.DEVNULL, stderr=open(self.err_path, "w"))
 
+    def bound_addresses(self) -> list[str]:
+        """Addresses the server's sockets are bound to (security default: loopback only)."""
+        pid = self.children().get("server")
+        return sorted({ip for ip, _ in udp_sockets(pid)}) if pid else []
+
     def wait_started(self, timeout: float) -> None:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
@@ -353,6 +366,7 @@ class Soak:
                                    f"{self.err_path.read_text()[-3000:]}")
             self.kwy.poll()
             if self.kwy.episodes > 0 and len(self.children()) == 7:
+                self.server_binds = self.bound_addresses()
                 return
             time.sleep(0.2)
         raise RuntimeError("no episode finished within the start timeout")
@@ -550,6 +564,8 @@ class Soak:
             speed = {"first_third_cycles_per_s": round(first, 1), "last_third_cycles_per_s": round(last, 1)}
             if first > 0 and last < 0.75 * first:
                 problems.append(f"cycles per second decayed: {first:.0f} -> {last:.0f}")
+        if self.server_binds != ["127.0.0.1"]:
+            problems.append(f"server sockets bound to {self.server_binds}, not only 127.0.0.1")
         # weights and faults
         if self.weights_failures:
             problems.append(f"weights failed to load: {self.weights_failures[:3]}")
@@ -577,7 +593,7 @@ class Soak:
             "weights_reads": self.weights_reads, "weights_failures": self.weights_failures,
             "hostile": None if h is None else {"sent": h.sent, "by_kind": h.by_kind,
                                                "by_target": h.by_target, "answers": h.answers},
-            "registered_hostile": self.registered,
+            "registered_hostile": self.registered, "server_binds": self.server_binds,
             "kwy": {"contiguous": contiguous, "durations_consistent": consistent, "chained": chained},
             "launcher_exit": rc, "problems": problems, "passed": not problems,
         }
