@@ -35,9 +35,11 @@ from typing import Any
 
 from protocol.landmarks import FLAGS, LINES, PITCH_LENGTH, PITCH_WIDTH
 from server.see_math import (
-    DEG2RAD, EPS, PI, RAD2DEG, TWO_PI, SelfFocusDist, itext, noisy_dist, normalize_angle,
-    quantize,
+    DEG2RAD, EPS, INT_TEXT, PI, RAD2DEG, TWO_PI, SelfFocusDist, itext, noisy_dist,
+    normalize_angle, quantize,
 )
+
+_INT_TEXT = INT_TEXT
 from server.see_timing import view_angle
 
 _sqrt = math.sqrt
@@ -59,7 +61,7 @@ class _Names:
     """Object names for one naming generation (v6+ short, v1-v5 long)."""
 
     __slots__ = ("flags", "flag_close", "ball", "ball_close", "player_close", "lines",
-                 "too_far", "far_fmt", "full_fmt", "goalie")
+                 "too_far", "far_fmt", "full_fmt", "goalie", "flags_new", "flags_old")
 
     def __init__(self, short: bool) -> None:
         if short:
@@ -76,11 +78,13 @@ class _Names:
             self.lines = tuple(f"({ln.long_name})" for ln in LINES)
             self.too_far, self.far_fmt, self.full_fmt = "(player)", "(player %s)", "(player %s %d%s)"
             self.goalie = ""
+        table = [(f.x, f.y, n, c, f.version) for f, n, c in zip(FLAGS, self.flags, self.flag_close)]
+        self.flags_new = tuple(t[:4] for t in table)
+        self.flags_old = tuple(t[:4] for t in table if t[4] < 4)
 
 
 _SHORT = _Names(True)
 _LONG = _Names(False)
-_FLAG_XY = tuple((f.x, f.y, f.version) for f in FLAGS)
 _LAND_CACHE: dict[float, SelfFocusDist] = {}
 _OBJ_CACHE: dict[float, SelfFocusDist] = {}
 
@@ -223,31 +227,63 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
     names = o.names
     px, py = o.x, o.y
     half, vmax, near = o.half, o.land_max, o.vis_dist
-    version, high = o.version, o.high
-    for i, (fx, fy, fver) in enumerate(_FLAG_XY):
-        if fver > version:
-            continue
+    near2 = near * near * (1.0 + 1e-9)
+    high = o.high
+    # Cheap cone pre-test in the head frame, with a margin: only flags that may be in view or
+    # near get the exact rcssserver computation below.
+    hx, hy = math.cos(o.body + o.head), math.sin(o.body + o.head)
+    narrow = half < _HALF_PI - 1e-3
+    tan_half = math.tan(half + 1e-6) if narrow else 0.0
+    memo = o.land_memo._cache if o.self_focus and not o.gauss else None
+    lq = o.land_q
+    body, head = o.body, o.head
+    rnd = o.rnd
+    ffar, ftoo = o.flag_far, o.flag_too
+    mvx, mvy = 0.0 - o.vx, 0.0 - o.vy
+    for fx, fy, name, close in (names.flags_new if o.version >= 4.0 else names.flags_old):
         dx = fx - px
         dy = fy - py
-        d = _sqrt(dx * dx + dy * dy)
-        if d >= vmax and d > near:
+        d2 = dx * dx + dy * dy
+        if narrow and d2 > near2:
+            fwd = dx * hx + dy * hy
+            if fwd <= 0.0:
+                continue
+            side = dy * hx - dx * hy
+            if side > tan_half * fwd or -side > tan_half * fwd:
+                continue
+        d = _sqrt(d2)
+        if d >= vmax and d2 > near2:
             continue
-        ang = _rel_dir(o, dx, dy)
-        seen = -half < ang < half and d < vmax
+        a = (_atan2(dy, dx) if (dx != 0.0 or dy != 0.0) else 0.0) - body
+        if a > TWO_PI or a < -TWO_PI:
+            a = _fmod(a, TWO_PI)
+        if a < -PI:
+            a += TWO_PI
+        elif a > PI:
+            a -= TWO_PI
+        a -= head
+        if a > TWO_PI or a < -TWO_PI:
+            a = _fmod(a, TWO_PI)
+        if a < -PI:
+            a += TWO_PI
+        elif a > PI:
+            a -= TWO_PI
+        seen = -half < a < half and d < vmax
         if not seen and d > near:
             continue
+        dtext = _INT_TEXT[(int(round(a * RAD2DEG)) if rnd else int(a * RAD2DEG)) + 360]
         if not high:
-            out.append(" (%s %s)" % (names.flags[i] if seen else names.flag_close[i],
-                                     itext(o.deg(ang))))
+            out.append(" (" + (name if seen else close) + " " + dtext + ")")
             continue
-        noisy, ntext = o.dist(fx, fy, d, True, rng)
+        hit = memo.get(round(_log(d + EPS) / lq)) if memo is not None else None
+        noisy, ntext = hit if hit is not None else o.dist(fx, fy, d, True, rng)
         if not seen:
-            out.append(" (%s %s %s)" % (names.flag_close[i], ntext, itext(o.deg(ang))))
-        elif _omit(_prob(noisy, o.flag_far, o.flag_too), rng):
-            out.append(" (%s %s %s)" % (names.flags[i], ntext, itext(o.deg(ang))))
+            out.append(" (" + close + " " + ntext + " " + dtext + ")")
+        elif noisy < ffar or (noisy < ftoo and rng.random() >= (noisy - ffar) / (ftoo - ffar)):
+            out.append(" (" + name + " " + ntext + " " + dtext
+                       + _chg(mvx, mvy, dx, dy, d, noisy, o.gauss) + ")")
         else:
-            out.append(" (%s %s %s%s)" % (names.flags[i], ntext, itext(o.deg(ang)),
-                                         _chg(0.0 - o.vx, 0.0 - o.vy, dx, dy, d, noisy, o.gauss)))
+            out.append(" (" + name + " " + ntext + " " + dtext + ")")
 
 
 def _ball(o: _Observer, ball: Any, out: list[str], rng: Any) -> None:

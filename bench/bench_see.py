@@ -1,0 +1,72 @@
+"""Microseconds to build the see messages of one cycle for 3v2 keepaway (5 players).
+
+A 20 m x 20 m region at the centre spot, three keepers and two takers at random spots with
+random body/neck angles, moving; every player gets a see (normal width, high quality), as in the
+cycles where all five are due.  Prints the mean and best per-cycle time over many cycles, with
+the mean message size.  Run: ``.venv/bin/python bench/bench_see.py`` (about 10 s).
+"""
+
+from __future__ import annotations
+
+import random
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from protocol.params import PlayerParam, PlayerType, ServerParam  # noqa: E402
+from server.see import see_message  # noqa: E402
+from server.world import World  # noqa: E402
+
+CYCLES = 4000
+REPEATS = 5
+
+
+def make_world(seed: int) -> tuple[World, list]:
+    sp = ServerParam()
+    w = World(sp, PlayerParam(), [PlayerType.default(sp)], seed=seed)
+    w.team_l, w.team_r = "keepers", "takers"
+    rng = random.Random(seed)
+    players = []
+    for side, n in (("l", 3), ("r", 2)):
+        for unum in range(1, n + 1):
+            p = w.player(side, unum)
+            p.team = w.team_name(side)
+            p.version, p.enabled = 15.0, True
+            players.append(p)
+    return w, players, rng
+
+
+def scramble(w: World, players: list, rng: random.Random) -> None:
+    w.ball.x, w.ball.y = rng.uniform(-10, 10), rng.uniform(-10, 10)
+    w.ball.vx, w.ball.vy = rng.uniform(-1, 1), rng.uniform(-1, 1)
+    for p in players:
+        p.x, p.y = rng.uniform(-10, 10), rng.uniform(-10, 10)
+        p.vx, p.vy = rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)
+        p.body, p.neck = rng.uniform(-180, 180), rng.uniform(-90, 90)
+
+
+def run() -> None:
+    w, players, rng = make_world(7)
+    see_rng = w.rng_see
+    per_cycle = []
+    sizes = []
+    for _ in range(REPEATS):
+        total = 0.0
+        for _c in range(CYCLES):
+            scramble(w, players, rng)
+            t0 = time.perf_counter()
+            for p in players:
+                msg = see_message(w, p, see_rng)
+            total += time.perf_counter() - t0
+            sizes.append(len(msg))
+        per_cycle.append(total / CYCLES * 1e6)
+    print(f"see, 3v2, 5 players, v15 normal/high: {statistics.mean(per_cycle):.1f} us/cycle mean,"
+          f" {min(per_cycle):.1f} us/cycle best of {REPEATS} x {CYCLES} cycles"
+          f" (target <= 150); mean message {statistics.mean(sizes):.0f} bytes")
+
+
+if __name__ == "__main__":
+    run()

@@ -1,0 +1,124 @@
+"""``fullstate_message(world, player) -> bytes`` (spec 5.6; rcssserver ``src/fullstatesender.cpp``).
+
+Sent right after sense_body to players of the sides with ``server::fullstate_l`` /
+``fullstate_r`` on (the core decides who gets one; clients before v5 get nothing: ``None``).
+Raw world coordinates for both teams (no mirroring), angles in degrees.
+
+v8+ layout::
+
+    (fullstate T (pmode PM) (vmode Q W) (count kick dash turn catch move turn_neck change_view say
+     [change_focus]) (arm (movable M) (expires X) (target DIST DIR) (count N)) (score OUR THEIR)
+     ((b) X Y VX VY) ((p l|r UNUM [g] TYPE) X Y VX VY BODY NECK [PDIST PDIR] [(focus_point D A)]
+     (stamina S E R [C]) [t|k|f] [r|y]) ...)
+
+v8-v13 print ``g`` *instead of* the type for a goalie, v14+ ``g TYPE``; v13+ add the stamina
+capacity and ``t``/``k`` (tackling / kicked), v14+ also ``f`` (foul charged) and ``r``/``y``
+(cards), v18+ ``change_focus`` and each player's focus point.  ``pmode`` reads
+``goalie_catch_ball_l/r`` while a goalie holds the ball in a free kick.  v5-v7 use the old form
+``(ball X Y VX VY)`` and ``(l_1 X Y VX VY BODY NECK STAMINA EFFORT RECOVERY)`` with values rounded
+to 0.001 (and rcssserver's bug of reporting the right team's score as the left's).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from server.see_math import quantize, rad2ideg_round
+
+_Q3 = float.fromhex("0x1.0624de0000000p-10")  # the C++ float constant .001f, as a double
+
+
+def _pmode(world: Any) -> str:
+    holder = world.ball_holder
+    if holder is not None and world.play_mode in ("free_kick_l", "free_kick_r"):
+        return "goalie_catch_ball_" + world.play_mode[-1]
+    return world.play_mode
+
+
+def _arm_target(p: Any) -> tuple[float, float]:
+    """Pointing target relative to the player's position and head: (distance, radians)."""
+    if p.arm_expires <= 0:
+        return 0.0, 0.0
+    dx = p.arm_tx - p.x
+    dy = p.arm_ty - p.y
+    a = -math.radians(p.body + p.neck)
+    rx = dx * math.cos(a) - dy * math.sin(a)
+    ry = dx * math.sin(a) + dy * math.cos(a)
+    return math.sqrt(rx * rx + ry * ry), (math.atan2(ry, rx) if (rx or ry) else 0.0)
+
+
+def _state(v: float, q: Any) -> str:
+    out = ""
+    if q.tackle_expires > 0:
+        out = " t"
+    elif q.kicked:
+        out = " k"
+    elif v >= 14.0 and q.foul_expires > 0:
+        out = " f"
+    if v >= 14.0:
+        if q.card == "red":
+            out += " r"
+        elif q.card == "yellow":
+            out += " y"
+    return out
+
+
+def _player_v8(v: float, q: Any) -> str:
+    if v >= 14.0:
+        ident = "%s %d%s %d" % (q.side, q.unum, " g" if q.goalie else "", q.type_id)
+    else:
+        ident = "%s %d %s" % (q.side, q.unum, "g" if q.goalie else str(q.type_id))
+    parts = [" ((p %s) %g %g %g %g %g %g" % (ident, q.x, q.y, q.vx, q.vy, q.body, q.neck)]
+    if q.arm_expires > 0:
+        dist, head = _arm_target(q)
+        parts.append(" %g %g" % (dist, head))
+    if v >= 18.0:
+        parts.append(" (focus_point %g %g)" % (q.focus_dist, q.focus_dir))
+    if v >= 13.0:
+        parts.append(" (stamina %g %g %g %g)" % (q.stamina, q.effort, q.recovery, q.capacity))
+        parts.append(_state(v, q))
+    else:
+        parts.append(" (stamina %g %g %g)" % (q.stamina, q.effort, q.recovery))
+    parts.append(")")
+    return "".join(parts)
+
+
+def _player_v5(q: Any) -> str:
+    return " (%s_%d %g %g %g %g %g %g %g %g %g)" % (
+        q.side, q.unum, quantize(q.x, _Q3), quantize(q.y, _Q3), quantize(q.vx, _Q3),
+        quantize(q.vy, _Q3), quantize(q.body, _Q3), quantize(q.neck, _Q3), int(q.stamina),
+        quantize(q.effort, 0.0001), quantize(q.recovery, 0.0001))
+
+
+def fullstate_message(world: Any, player: Any) -> bytes | None:
+    """The fullstate datagram (NUL-terminated) for ``player``, or None before v5."""
+    v = player.version
+    if v < 5.0:
+        return None
+    out = ["(fullstate %d (pmode %s) (vmode %s %s)"
+           % (world.time, _pmode(world), player.view_quality, player.view_width)]
+    b = world.ball
+    if v >= 8.0:
+        p = player
+        counts = [p.kick_count, p.dash_count, p.turn_count, p.catch_count, p.move_count,
+                  p.turn_neck_count, p.change_view_count, p.say_count]
+        if v >= 18.0:
+            counts.append(p.change_focus_count)
+        out.append(" (count %s)" % " ".join(str(c) for c in counts))
+        dist, head = _arm_target(p)
+        out.append(" (arm (movable %d) (expires %d) (target %g %d) (count %d))"
+                   % (p.arm_movable, p.arm_expires, dist, rad2ideg_round(head), p.pointto_count))
+        ours, theirs = world.score_l, world.score_r
+        if p.side == "r":
+            ours, theirs = theirs, ours
+        out.append(" (score %d %d)" % (ours, theirs))
+        out.append(" ((b) %g %g %g %g)" % (b.x, b.y, b.vx, b.vy))
+        out.extend(_player_v8(v, q) for q in world.players if q.enabled)
+    else:
+        out.append(" (score %d 0)" % (world.score_r if world.team_l else 0))
+        out.append(" (ball %g %g %g %g)" % (quantize(b.x, _Q3), quantize(b.y, _Q3),
+                                            quantize(b.vx, _Q3), quantize(b.vy, _Q3)))
+        out.extend(_player_v5(q) for q in world.players if q.enabled)
+    out.append(")\0")
+    return "".join(out).encode("latin-1", "replace")
