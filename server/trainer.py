@@ -154,7 +154,6 @@ _CPT_TRAINER = re.compile(r"\s*\(\s*change_player_type\s+(\S{1,127})\s+([+-]?\d+
 _CPT_COACH = re.compile(r"\s*\(\s*change_player_type\s+([+-]?\d+)\s+([+-]?\d+)")
 _COMPRESSION = re.compile(r"\s*\(\s*compression\s+([+-]?\d+)")
 _INIT_VERSION = re.compile(r"\s*\(\s*init\s*\(\s*version" + _FLOAT + r"\s*\)")
-_INIT_BARE = re.compile(r"\s*\(\s*init\s*(?:\)|$)")
 
 
 def _text(data: bytes) -> tuple[str, bool]:
@@ -438,12 +437,9 @@ def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Tra
     if not m or m.group(1) != "init":
         # rcssserver would kick off and run the command without a session; we refuse instead.
         return None, [_msg("(error illegal_command_form)")]
-    version = 3.0
+    # sscanf(" ( init ( version %lf ) ) "): anything else after init leaves the default 3.0
     vm = _INIT_VERSION.match(text)
-    if vm:
-        version = float(vm.group(1))
-    elif not _INIT_BARE.match(text) and "(" in text[m.end():]:
-        return None, [_msg("(error illegal_command_form)")]
+    version = float(vm.group(1)) if vm else 3.0
     if not version >= 1.0:  # also NaN
         return None, [_msg("(error illegal_command_form)")]
     if version >= 20:  # rcssserver has serializers for versions 1..19 only
