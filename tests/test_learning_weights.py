@@ -122,3 +122,20 @@ def test_sigkill_during_save_leaves_previous_file_loadable(tmp_path):
     files = os.listdir(tmp_path)
     assert any(p.endswith(".tmp") for p in files)
     assert all(p.endswith(".tmp") or p == "keeper-1.npz" for p in files)
+
+
+def test_original_linear_sarsa_format_round_trip(tmp_path):
+    from player.learning.weights import ORIGINAL_SIZE, save_original_weights
+    ag, rng = trained_agent(episodes=5)
+    path = str(tmp_path / "weights.dat")
+    save_original_weights(path, ag)
+    assert os.path.getsize(path) == ORIGINAL_SIZE == 16_777_252
+    raw = np.fromfile(path, dtype=np.uint8)
+    np.testing.assert_array_equal(raw[:8 << 20].view(np.float64), ag.weights)
+    np.testing.assert_array_equal(raw[(8 << 20) + 36:].view(np.int64), ag.coder.table.data)
+    fresh = SmdpAgent(tile_widths(3, 2), 3)
+    assert load_weights(path, fresh, META)["format"] == "linear-sarsa-agent"
+    for s in rng.uniform(0, 20, (5, 13)):
+        np.testing.assert_array_equal(fresh.q_values(s), ag.q_values(s))
+    with pytest.raises(WeightsError, match="memory_size"):
+        load_weights(path, SmdpAgent(tile_widths(3, 2), 3, memory_size=1 << 16))
