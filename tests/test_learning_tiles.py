@@ -81,6 +81,7 @@ def test_distinct_tiles_never_share_slots_and_stats():
     assert 0 <= st.collision_rate < 0.05 and st.load < 0.05
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered in cast:RuntimeWarning")
 def test_bad_state_values_do_not_crash():
     coder = TileCoder([3.0, 10.0], n_actions=2, tilings=4)
     block = coder.tiles([float("nan"), float("inf")])
