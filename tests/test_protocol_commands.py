@@ -1,0 +1,79 @@
+"""Player command parsing against rcssserver 19's answers in the captures, and properties."""
+
+from hypothesis import given, strategies as st
+
+from protocol.commands import (
+    ChangeView, Dash, DashLegs, Kick, Say, Tackle, Turn, clamp, dash_direction, format_commands,
+    parse_commands,
+)
+from protocol.params import ServerParam
+from tests.test_protocol_conformance import CONF, abbreviated, read_capture
+
+
+def test_player_commands_match_rcssserver_errors() -> None:
+    """Each p1 datagram is refused by us exactly when rcssserver answered illegal_command_form."""
+    lines = [l for l in read_capture(CONF / "bad_input_player_monitor.txt") if l.client == "p1"]
+    checked = 0
+    for i, line in enumerate(lines):
+        if line.direction != ">" or line.port == 6000 or abbreviated(line) or line.message.startswith(b"(init"):
+            continue
+        reply = lines[i + 1].message if i + 1 < len(lines) and lines[i + 1].direction == "<" else b""
+        if reply == b"(warning message_not_null_terminated)" and i + 2 < len(lines):
+            reply = lines[i + 2].message
+        refused = reply == b"(error illegal_command_form)"
+        assert (parse_commands(line.message).error is not None) == refused, line
+        checked += 1
+    assert checked > 40
+
+
+def test_every_captured_player_command_parses() -> None:
+    n = 0
+    for name in ("player_v15.txt", "physics_norand_v15.txt", "see_scene_v15.txt"):
+        for line in read_capture(CONF / name):
+            if line.direction == ">" and line.client != "T" and not line.message.startswith((b"(init", b"(disp")):
+                r = parse_commands(line.message)
+                assert r.error is None and r.commands, line
+                assert format_commands(*r.commands, nul=False) == line.message, line
+                n += 1
+    assert n > 100
+
+
+def test_say_forms_and_greedy_unquoted() -> None:
+    assert parse_commands(b'(say "hi there")(turn 5)').commands == [Say("hi there"), Turn(5.0)]
+    assert parse_commands(b"(say hi)(turn 5)").commands == [Say("hi)(turn 5", quoted=False)]
+
+
+def test_errors_keep_earlier_commands() -> None:
+    r = parse_commands(b"(dash 10)(bogus)(turn 3)")
+    assert r.commands == [Dash(10.0)] and r.error == "illegal_command_form" and r.error_offset == 10
+
+
+def test_clamping_ranges() -> None:
+    sp = ServerParam()
+    assert clamp(Dash(-50, 33.6), sp) == Dash(0.0, 34.0)
+    assert clamp(Dash(150, -200), sp) == Dash(100.0, -180.0)
+    assert clamp(Kick(200, 270), sp) == Kick(100.0, 180.0)
+    assert clamp(Tackle(-150.0), sp, version=9).power_or_dir == 0.0  # max_back_tackle_power 0
+    assert clamp(Tackle(-270.0), sp, version=19).power_or_dir == -180.0
+    assert clamp(DashLegs((("l", 120.0, 0.4),)), sp) == DashLegs((("l", 100.0, 0.0),))
+    sp.set("dash_angle_step", 45.0)
+    assert dash_direction(sp, 100) == 90.0
+
+
+_num = st.one_of(st.integers(-1000, 1000).map(float),
+                 st.floats(-1e4, 1e4, allow_nan=False).map(lambda f: float("%g" % f)))
+
+
+@given(st.lists(st.one_of(
+    st.builds(Dash, _num, st.none() | _num), st.builds(Turn, _num), st.builds(Kick, _num, _num),
+    st.builds(ChangeView, st.sampled_from(["narrow", "normal", "wide"]), st.sampled_from([None, "low", "high"])),
+    st.builds(Say, st.text("abcXYZ019 ().+-*/?<>_", min_size=1, max_size=10)),
+), min_size=1, max_size=4))
+def test_format_then_parse_is_identity(cmds) -> None:
+    assert parse_commands(format_commands(*cmds)).commands == cmds
+
+
+@given(st.binary(max_size=200))
+def test_arbitrary_bytes_never_crash(data: bytes) -> None:
+    r = parse_commands(data)
+    assert r.error is None or isinstance(r.error_offset, int)
