@@ -1,0 +1,70 @@
+"""``python -m server [server::NAME=VALUE | player::NAME=VALUE ...] [--host H] [--seed S]``
+
+Prints the seed as rcssserver does, then one line containing ``ready`` and the three ports once
+they are bound.  SIGTERM / SIGINT end it cleanly (logs completed and renamed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import os
+import signal
+import sys
+
+from protocol.params import ParamError, apply_overrides
+
+
+def _args(argv: list[str] | None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(prog="python -m server", description=__doc__.splitlines()[0])
+    ap.add_argument("params", nargs="*", metavar="module::NAME=VALUE",
+                    help="rcssserver-style parameter overrides, e.g. server::synch_mode=true")
+    ap.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
+    ap.add_argument("--seed", type=int, default=None, help="random seed (default: a fresh one)")
+    ap.add_argument("--max-missed", type=int, default=20, metavar="N",
+                    help="synchronous mode: shut down after more than N consecutive missed "
+                         "cycles, as rcssserver does (0 = never)")
+    return ap.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    a = _args(argv)
+    try:
+        sp, pp = apply_overrides(a.params)
+    except ParamError as e:
+        print(f"server: {e}", file=sys.stderr)
+        return 2
+    seed = a.seed if a.seed is not None else int.from_bytes(os.urandom(4), "little") & 0x7FFFFFFF
+    print(f"Simulator Random Seed: {seed}", flush=True)
+    if pp.random_seed < 0:
+        print(f"Using simulator's random seed as Hetero Player Seed: {seed}", flush=True)
+
+    import uvloop
+
+    from .app import Server
+    from .gamelog import Logs
+
+    async def run() -> None:
+        server = Server(sp, pp, seed, a.host, a.max_missed)
+        server.logs = Logs(server.world)
+        loop = asyncio.get_running_loop()
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            loop.add_signal_handler(sig, server.close)
+        try:
+            await server.start()
+        except OSError as e:
+            print(f"server: cannot bind {a.host}: {e}", file=sys.stderr)
+            server.close()
+            raise SystemExit(1) from None
+        try:
+            await server.run()
+        finally:
+            server.close()
+
+    with asyncio.Runner(loop_factory=uvloop.new_event_loop) as runner:
+        runner.run(run())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

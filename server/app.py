@@ -1,0 +1,554 @@
+"""The server: sessions, routing of datagrams, and what happens around each simulation step.
+
+``Server(sp, pp, seed, host)``; ``await server.start()`` binds the ports and prints the ready
+line; ``server.clock`` (server.clock) drives the cycles.  One cycle (spec 4.2, 10):
+
+    buffered commands (synchronous mode, in a fixed order) -> visual ticks due before the step
+    -> physics step -> monitors / game log -> state bits reset -> referee messages ->
+    sense_body (+ fullstate) -> hear delivery -> visual ticks and see_global of the new cycle
+    -> (think) in synchronous mode.
+
+Synchronous mode is event-driven: the next step runs the moment the last awaited ``(done)``
+arrives (players, plus the trainer / online coaches whose eye is on), or after 1250 ms; no
+polling.  Datagrams received during a think phase are executed at its end in a fixed order
+(players l1..r11, online coaches, trainer, each in arrival order) so that a run with a fixed
+seed is reproducible to the bit.  In real-time mode commands are executed as they arrive.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import sys
+from typing import Any
+
+from protocol.params import MONITOR_VERSION, PlayerParam, ServerParam, generate_player_types
+
+from . import commands, hear, monitor, physics, roster, see, see_timing, trainer
+from .body import sense_body_message
+from .network import Endpoint, Session, clip, open_session_socket, open_wellknown
+from .referees import standard_referees
+from .world import World
+
+try:  # the SENSES engineer's fullstate sensor; absent in early checkouts
+    from .fullstate import fullstate_message
+except ImportError:  # pragma: no cover
+    fullstate_message = None
+
+THINK = b"(think)\0"
+ONLY_INIT = b"(error only_init_allowed_on_init_port)\0"
+UNKNOWN = b"(error unknown_command)\0"
+TOO_LONG = b"(error illegal_command_form)\0"
+MISSED_TIMEOUT = 1.25
+"""rcssserver's wait for the (done)s of one cycle, in seconds (25 * 50 ms)."""
+
+
+def _log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+class Server:
+    """The running server: world, sessions and the per-cycle sequence."""
+
+    def __init__(self, sp: ServerParam, pp: PlayerParam, seed: int, host: str = "127.0.0.1",
+                 max_missed: int = 20, logs: Any = None) -> None:
+        self.sp = sp
+        self.host = host
+        self.max_missed = max_missed
+        hetero_seed = pp.random_seed if pp.random_seed >= 0 else seed
+        types = generate_player_types(sp, pp, hetero_seed)
+        self.world = World(sp, pp, types, seed)
+        self.world.referees.extend(standard_referees(self.world))
+        self.logs = logs
+        self.loop: asyncio.AbstractEventLoop | None = None
+        self.ports: tuple[int, int, int] = (0, 0, 0)
+        self._player_ep: Endpoint | None = None
+        self._trainer_ep: Endpoint | None = None
+        self._coach_ep: Endpoint | None = None
+        self.by_addr: dict[tuple[int, Any], Session] = {}
+        self.player_sessions: list[Session | None] = [None] * 22
+        self.monitors: list[Session] = []
+        self.trainer: Session | None = None
+        self.coaches: list[Session] = []
+        self.steps = 0
+        self.schedule = see_timing.cycle_schedule(sp)
+        self.synch = bool(sp.synch_mode)
+        self.thinking = False
+        self.awaiting: set[Session] = set()
+        self.done: set[Session] = set()
+        self._timeout: asyncio.TimerHandle | None = None
+        self._post_think: list[str] = []
+        self.missed_in_row = 0
+        self.stopped: asyncio.Event | None = None  # created in start()
+        self._monitor_count = 0
+
+    # ------------------------------------------------------------------ start / stop
+
+    async def start(self) -> None:
+        self.loop = asyncio.get_running_loop()
+        self.stopped = asyncio.Event()
+        sp = self.sp
+        self._player_ep = await open_wellknown(self.loop, self.host, sp.port, self._on_player_port)
+        self._trainer_ep = await open_wellknown(self.loop, self.host, sp.coach_port,
+                                                self._on_trainer_port)
+        self._coach_ep = await open_wellknown(self.loop, self.host, sp.olcoach_port,
+                                              self._on_coach_port)
+        self.ports = tuple(ep.transport.get_extra_info("sockname")[1]  # type: ignore[union-attr]
+                           for ep in (self._player_ep, self._trainer_ep, self._coach_ep))
+        print(f"server ready: player port {self.ports[0]}, trainer port {self.ports[1]}, "
+              f"online coach port {self.ports[2]} on {self.host} "
+              f"({'synchronous' if self.synch else 'real-time'} mode)", flush=True)
+
+    def close(self) -> None:
+        """Close every socket and the logs (idempotent)."""
+        if self._timeout is not None:
+            self._timeout.cancel()
+            self._timeout = None
+        for s in list(self.by_addr.values()):
+            s.close()
+        self.by_addr.clear()
+        for ep in (self._player_ep, self._trainer_ep, self._coach_ep):
+            if ep is not None:
+                ep.close()
+        for ref in self.world.referees:
+            closer = getattr(ref, "close", None)
+            if closer is not None:
+                closer(self.world)
+        if self.logs is not None:
+            self.logs.close(self.world)
+            self.logs = None
+        if self.stopped is not None:
+            self.stopped.set()
+
+    # ------------------------------------------------------------------ well-known ports
+
+    def _new_session(self, kind: str, obj: Any, addr, version: float) -> Session:
+        s = Session(kind, obj, addr, version)
+        open_session_socket(self.loop, self.host, s, self._on_session, self._on_session_error)
+        self.by_addr[(self._port_key(kind), addr)] = s
+        return s
+
+    @staticmethod
+    def _port_key(kind: str) -> int:
+        return 0 if kind in ("player", "monitor") else 1 if kind == "trainer" else 2
+
+    def _undedicated(self, s: Session, data: bytes) -> None:
+        """A known client writing to the well-known port (spec 1.1)."""
+        dedicated = s.version >= 8.0 if s.kind != "monitor" else s.version >= 2
+        if dedicated:
+            s.send(ONLY_INIT)
+        else:
+            self._on_session(s, data)
+
+    def _on_player_port(self, data: bytes, addr) -> None:
+        try:
+            s = self.by_addr.get((0, addr))
+            if s is not None:
+                self._undedicated(s, data)
+                return
+            data = clip(data)
+            text = data.split(b"\0", 1)[0].decode("latin-1")
+            if text.endswith("\n"):
+                text = text[:-1]
+            world = self.world
+            if monitor.is_dispinit(data):
+                mon, replies = monitor.accept_monitor(world, data, len(self.monitors))
+                if mon is None:
+                    self._send_wellknown(self._player_ep, replies, addr)
+                    return
+                s = self._new_session("monitor", mon, addr, float(mon.version))
+                self.monitors.append(s)
+                for r in replies:
+                    s.send(r)
+                return
+            if text.startswith("(init "):
+                team, version, goalie = roster.parse_init(text)
+                p = roster.add_player(world, team, version, goalie)
+                head = f"(init {p.side} {p.unum} {world.play_mode})\0".encode()
+            elif text.startswith("(reconnect "):
+                team, unum = roster.parse_reconnect(text)
+                p = roster.reconnect_player(world, team, unum)
+                old = self.player_sessions[p.index]
+                if old is not None:
+                    self._drop(old)
+                head = f"(reconnect {p.side} {world.play_mode})\0".encode()
+            else:
+                self._send_wellknown(self._player_ep, [UNKNOWN], addr)
+                return
+        except roster.InitError as e:
+            self._send_wellknown(self._player_ep, [e.reply.encode() + b"\0"], addr)
+            return
+        except Exception as e:  # bad input must never take the server down
+            _log(f"server: error handling an init datagram from {addr}: {e!r}")
+            return
+        s = self._new_session("player", p, addr, p.version)
+        self.player_sessions[p.index] = s
+        s.send(head)
+        for msg in self._param_messages(p):
+            s.send(msg)
+        print(f"A new (v{int(p.version)}) player ({p.team} {p.unum}) connected.", flush=True)
+
+    def _param_messages(self, p) -> list[bytes]:
+        v = int(p.version)
+        if v < 7:
+            return []
+        world = self.world
+        out = [world.sp.format(v), world.pp.format(v)] + [t.format(v) for t in world.types]
+        for q in world.players:
+            if q.version and q.type_id != 0:
+                if q.side == p.side:
+                    out.append(f"(change_player_type {q.unum} {q.type_id})\0".encode())
+                else:
+                    out.append(f"(change_player_type {q.unum})\0".encode())
+        if p.version >= 18:
+            out.append(b"(ok synch_see)\0")
+        return out
+
+    @staticmethod
+    def _send_wellknown(ep: Endpoint | None, replies: list[bytes], addr) -> None:
+        if ep is not None and ep.transport is not None:
+            for r in replies:
+                ep.transport.sendto(r, addr)
+
+    def _on_trainer_port(self, data: bytes, addr) -> None:
+        try:
+            s = self.by_addr.get((1, addr))
+            if s is not None:
+                self._undedicated(s, data)
+                return
+            t, replies = trainer.accept_trainer(self.world, clip(data), self.trainer is not None)
+            if t is None:
+                self._send_wellknown(self._trainer_ep, replies, addr)
+                return
+            s = self._new_session("trainer", t, addr, t.version)
+            self.trainer = s
+            for r in replies:
+                s.send(r)
+        except Exception as e:
+            _log(f"server: error handling a trainer datagram from {addr}: {e!r}")
+
+    def _on_coach_port(self, data: bytes, addr) -> None:
+        try:
+            s = self.by_addr.get((2, addr))
+            if s is not None:
+                self._undedicated(s, data)
+                return
+            c, replies = trainer.accept_online_coach(self.world, clip(data),
+                                                     [x.obj for x in self.coaches])
+            if c is None:
+                self._send_wellknown(self._coach_ep, replies, addr)
+                return
+            s = self._new_session("coach", c, addr, c.version)
+            self.coaches.append(s)
+            for r in replies:
+                s.send(r)
+        except Exception as e:
+            _log(f"server: error handling an online coach datagram from {addr}: {e!r}")
+
+    # ------------------------------------------------------------------ session sockets
+
+    def _on_session(self, s: Session, data: bytes) -> None:
+        """A datagram on a session's own socket."""
+        if s.closed:
+            return
+        if self.synch and s.kind != "monitor":
+            if len(data) > 8192:
+                s.send(TOO_LONG)
+                return
+            s.pending.append(data)
+            if b"(done" in data:
+                self._mark_done(s)
+            return
+        self._execute(s, data)
+        self._flush_referee()
+
+    def _execute(self, s: Session, data: bytes) -> None:
+        """Run one datagram of a session now; errors become log lines, never exceptions."""
+        world = self.world
+        try:
+            if len(data) > 8192:
+                s.send(TOO_LONG)
+                return
+            if s.kind == "player":
+                p = s.obj
+                for r in commands.execute(world, p, data):
+                    s.send(r)
+                if self.logs is not None:
+                    self.logs.recv_player(world, p, data.split(b"\0", 1)[0].decode("latin-1"))
+                if not p.enabled:
+                    self._drop(s)
+            else:
+                for r in s.obj.handle(world, data):
+                    s.send(r)
+                if s.obj.closed:
+                    self._drop(s)
+        except Exception as e:
+            _log(f"server: error executing {data[:80]!r} from {s.kind} {s.addr}: {e!r}")
+
+    def _on_session_error(self, s: Session, exc: Exception) -> None:
+        """A socket error (e.g. ECONNREFUSED: the client's port is closed): end the session."""
+        if s.closed:
+            return
+        if s.kind == "player":
+            commands.disable(self.world, s.obj)
+            print(f"A player disconnected : ({s.obj.team} {s.obj.unum})", flush=True)
+        self._drop(s)
+
+    def _drop(self, s: Session) -> None:
+        s.close()
+        self.by_addr.pop((self._port_key(s.kind), s.addr), None)
+        if s.kind == "player":
+            if self.player_sessions[s.obj.index] is s:
+                self.player_sessions[s.obj.index] = None
+        elif s.kind == "monitor":
+            if s in self.monitors:
+                self.monitors.remove(s)
+        elif s.kind == "trainer":
+            if self.trainer is s:
+                self.trainer = None
+        elif s in self.coaches:
+            self.coaches.remove(s)
+        if s in self.awaiting:
+            self.awaiting.discard(s)
+            self._check_all_done()
+
+    # ------------------------------------------------------------------ referee / hear
+
+    def _flush_referee(self) -> None:
+        world = self.world
+        out = world.referee_out
+        if not out:
+            return
+        msgs = list(out)
+        out.clear()
+        ps = self.player_sessions
+        for msg in msgs:
+            for p, data in hear.referee(world, msg):
+                s = ps[p.index]
+                if s is not None:
+                    s.send(data)
+            for s in self._coach_sessions():
+                r = s.obj.hear_referee(world, msg)
+                if r:
+                    s.send(r)
+            if self.logs is not None:
+                self.logs.referee(world, msg)
+
+    def _coach_sessions(self) -> list[Session]:
+        return self.coaches + ([self.trainer] if self.trainer is not None else [])
+
+    def _deliver_hear(self) -> None:
+        world = self.world
+        says = list(world.says)
+        coach_says = list(world.coach_says)
+        ps = self.player_sessions
+        if says or coach_says:
+            for p, data in hear.deliver(world):
+                s = ps[p.index]
+                if s is not None:
+                    s.send(data)
+            for s in self._coach_sessions():
+                for speaker, text in says:
+                    r = s.obj.hear_player(world, speaker, text)
+                    if r:
+                        s.send(r)
+                for name, text in coach_says:
+                    r = s.obj.hear_coach(world, name, text)
+                    if r:
+                        s.send(r)
+
+    # ------------------------------------------------------------------ the cycle
+
+    def run_buffered(self) -> None:
+        """Execute the datagrams buffered during a think phase, in the fixed order."""
+        for s in self.player_sessions:
+            if s is not None and s.pending:
+                batch, s.pending = s.pending, []
+                for data in batch:
+                    self._execute(s, data)
+        for s in self._coach_sessions():
+            if s.pending:
+                batch, s.pending = s.pending, []
+                for data in batch:
+                    self._execute(s, data)
+        self._flush_referee()
+
+    def step(self) -> list[tuple[int, str]]:
+        """The simulation step and everything sent right after it; returns this cycle's
+        remaining timed events (visual ticks, synch see, think) as (ms after the step, event)."""
+        world = self.world
+        physics.step(world)
+        self.steps += 1
+        self.done.clear()
+        for s in self._coach_sessions():
+            s.obj.done = False
+        for m in self.monitors:
+            m.send(m.obj.show(world))
+        if self.logs is not None:
+            self.logs.record(world)
+        physics.end_step(world)
+        self._flush_referee()
+        ps = self.player_sessions
+        fs_l = world.sp.fullstate_l and fullstate_message is not None
+        fs_r = world.sp.fullstate_r and fullstate_message is not None
+        for s in ps:
+            if s is None:
+                continue
+            p = s.obj
+            if p.enabled:
+                s.send(sense_body_message(world, p))
+                if (fs_l if p.side == "l" else fs_r):
+                    s.send(fullstate_message(world, p))
+        for p in world.players:
+            p.collided = 0
+        self._deliver_hear()
+        return self.schedule[(self.steps - 1) % len(self.schedule)]
+
+    def event(self, ev: str) -> None:
+        """One timed event of a cycle: a non-synch visual tick or the synch-see moment."""
+        world = self.world
+        synch = ev == "synch_see"
+        rng = world.rng_see
+        for s in self.player_sessions:
+            if s is None:
+                continue
+            p = s.obj
+            if p.enabled and p.synch_see == synch and see_timing.visual_due(p):
+                s.send(see.see_message(world, p, rng))
+        if synch:
+            self.send_see_global()
+
+    def send_see_global(self) -> None:
+        world = self.world
+        for s in self._coach_sessions():
+            if s.obj.eye:
+                s.send(s.obj.see_global(world))
+
+    # ------------------------------------------------------------------ synchronous mode
+
+    def synch_cycle(self) -> None:
+        """Run buffered commands, the post-think ticks, the step and the pre-think events,
+        then send (think) (after rcssserver's 50 ms pause while time <= 0)."""
+        if self.stopped is not None and self.stopped.is_set():
+            return
+        self.thinking = False
+        post: list[str] = []
+        try:
+            self.run_buffered()
+            for ev in self._post_think:
+                self.event(ev)
+            events = self.step()
+            pre = True
+            for _ms, ev in events:
+                if ev == "think":
+                    pre = False
+                elif pre:
+                    self.event(ev)
+                else:
+                    post.append(ev)
+        except Exception as e:  # keep the cycle going whatever a module raised
+            _log(f"server: error in step {self.world.time}: {e!r}")
+        self._post_think = post
+        if self.world.time <= 0:
+            self.loop.call_later(0.05, self.send_think)
+        elif self.monitors and self.steps % 32 == 0:
+            self.loop.call_later(0.02, self.send_think)
+        else:
+            self.send_think()
+
+    def send_think(self) -> None:
+        if self.stopped is not None and self.stopped.is_set():
+            return
+        awaiting = set()
+        for s in self.player_sessions:
+            if s is not None and s.obj.enabled:
+                awaiting.add(s)
+        for s in self._coach_sessions():
+            if s.obj.eye:
+                awaiting.add(s)
+        for s in awaiting:
+            s.send(THINK)
+        self.awaiting = awaiting - self.done
+        self.thinking = True
+        if not self.awaiting:
+            self.loop.call_soon(self.synch_cycle)
+            return
+        self._timeout = self.loop.call_later(MISSED_TIMEOUT, self._missed)
+
+    def _mark_done(self, s: Session) -> None:
+        self.done.add(s)
+        if self.thinking and s in self.awaiting:
+            self.awaiting.discard(s)
+            self._check_all_done()
+
+    def _check_all_done(self) -> None:
+        if self.thinking and not self.awaiting:
+            self.thinking = False
+            if self._timeout is not None:
+                self._timeout.cancel()
+                self._timeout = None
+            self.missed_in_row = 0
+            self.synch_cycle()
+
+    def _missed(self) -> None:
+        self._timeout = None
+        if not self.thinking:
+            return
+        self.missed_in_row += 1
+        names = ", ".join(f"{s.obj.team} {s.obj.unum}" if s.kind == "player" else s.kind
+                          for s in self.awaiting)
+        _log(f"Someone missed a cycle ({names}) at time {self.world.time}")
+        if 0 < self.max_missed < self.missed_in_row:
+            _log(f"server: {self.missed_in_row} missed cycles in a row, shutting down")
+            self.close()
+            return
+        self.awaiting.clear()
+        self.thinking = False
+        self.synch_cycle()
+
+    # ------------------------------------------------------------------ real-time mode
+
+    async def realtime(self) -> None:
+        """rcssserver's StandardTimer: a step every simulator_step * slow_down_factor ms, the
+        visual ticks at their offsets, commands executed as they arrive."""
+        loop = self.loop
+        scale = self.sp.slow_down_factor / 1000.0
+        period = self.sp.simulator_step * scale
+        t0 = loop.time()
+        n = 0
+        while not self.stopped.is_set():
+            n += 1
+            target = t0 + n * period
+            now = loop.time()
+            if now - target > period:  # overrun: skip ahead, no catch-up burst
+                t0 = now - n * period
+                target = now
+            if target > now:
+                await asyncio.sleep(target - now)
+            if self.stopped.is_set():
+                return
+            try:
+                events = self.step()
+                for ms, ev in events:
+                    if ev == "think":
+                        continue
+                    if ms <= 0:
+                        self.event(ev)
+                    else:
+                        loop.call_at(target + ms * scale, self._timed_event, ev)
+            except Exception as e:
+                _log(f"server: error in step {self.world.time}: {e!r}")
+
+    def _timed_event(self, ev: str) -> None:
+        if not self.stopped.is_set():
+            try:
+                self.event(ev)
+            except Exception as e:
+                _log(f"server: error sending visuals: {e!r}")
+
+    async def run(self) -> None:
+        """Run until stopped (signal, missed-cycle limit)."""
+        if self.synch:
+            self.synch_cycle()
+            await self.stopped.wait()
+        else:
+            await self.realtime()
