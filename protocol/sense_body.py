@@ -122,12 +122,20 @@ def _bytes_str(text: bytes) -> str:
     return text.decode("ascii")
 
 
-def parse_sense_body(data: bytes, version: int = 19) -> SenseBody:
-    """Parse a sense_body as sent to a client of ``version``; :class:`ProtocolError` if malformed."""
-    pattern, convs, _fmt, names = _layout(version)
-    m = pattern.match(data)
-    if m is None:
-        raise ProtocolError(f"not a v{version} sense_body", 0)
+_LAYOUT_VERSIONS = (19, 18, 14, 13, 12, 8, 7, 6, 5, 1)
+"""One version per distinct layout, newest first (for detection)."""
+
+
+def parse_sense_body(data: bytes, version: int | None = None) -> SenseBody:
+    """Parse a sense_body as sent to a client of ``version`` (None: detect the layout);
+    :class:`ProtocolError` if malformed."""
+    for v in (version,) if version is not None else _LAYOUT_VERSIONS:
+        pattern, convs, _fmt, names = _layout(v)
+        m = pattern.match(data)
+        if m is not None:
+            break
+    else:
+        raise ProtocolError(f"not a {'v%d ' % version if version else ''}sense_body", 0)
     groups = m.groups()
     try:
         return SenseBody(int(groups[0]), **{n: c(g) for n, c, g in zip(names, convs, groups[1:])})
