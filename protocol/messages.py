@@ -20,7 +20,7 @@ import re
 import msgspec
 
 from protocol.params import PlayerParam, PlayerType, ServerParam
-from protocol.see import parse_see
+from protocol.see import parse_see, parse_see_global
 from protocol.sense_body import parse_sense_body
 from protocol.sexp import ProtocolError, Quoted, fmt_num, parse
 
@@ -235,6 +235,8 @@ def parse_server_message(data: bytes, version: int | None = None):
         return parse_sense_body(data, version)
     if data.startswith(b"(hear "):
         return parse_hear(data)
+    if data.startswith((b"(see_global ", b"(ok look ")):
+        return parse_see_global(data)
     if data.startswith(b"(ok "):
         return _ok(data)
     exprs = parse(data)

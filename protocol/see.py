@@ -29,7 +29,8 @@ import msgspec
 from protocol.landmarks import Landmark, Line
 from protocol.sexp import ProtocolError, Quoted, fmt_num, parse
 
-__all__ = ["See", "SeenObject", "parse_see", "format_see", "landmark_name", "player_name", "close_name"]
+__all__ = ["See", "SeenObject", "parse_see", "format_see", "landmark_name", "player_name", "close_name",
+           "ball_name", "GlobalObject", "SeeGlobal", "parse_see_global"]
 
 _Num = float | str | None
 
@@ -166,6 +167,53 @@ class SeenObject(msgspec.Struct, array_like=True, gc=False):
         return "".join(parts)
 
 
+class GlobalObject(SeenObject, array_like=True, gc=False):
+    """One object of a coach's ``see_global`` / ``(ok look ...)``: raw world coordinates.
+
+    Goals ``X Y``; ball ``X Y VX VY``; players ``X Y VX VY BODY NECK [POINT_DIR] [t|k]``.
+    """
+
+    @property
+    def x(self) -> float:
+        return self.v0
+
+    @property
+    def y(self) -> float:
+        return self.v1
+
+    @property
+    def vx(self) -> float | None:
+        return self.v2 if isinstance(self.v2, (int, float)) else None
+
+    @property
+    def vy(self) -> float | None:
+        return self.v3 if isinstance(self.v3, (int, float)) else None
+
+    @property
+    def neck(self) -> float | None:
+        """Neck angle relative to the body (players)."""
+        return self.head
+
+    @property
+    def point_dir(self) -> float | None:
+        v = self.v6
+        return v if isinstance(v, (int, float)) else None
+
+
+class SeeGlobal(msgspec.Struct, array_like=True, gc=False):
+    """``(see_global TIME ...)`` (``look`` False) or the ``(ok look TIME ...)`` reply (``look`` True)."""
+
+    time: int
+    objects: list[GlobalObject]
+    look: bool = False
+
+    def format(self, nul: bool = True) -> bytes:
+        head = "(ok look " if self.look else "(see_global "
+        body = " ".join([o.wire() for o in self.objects])
+        text = f"{head}{self.time} {body})" if body else f"{head}{self.time})"
+        return text.encode("latin-1") + (b"\0" if nul else b"")
+
+
 class See(msgspec.Struct, array_like=True, gc=False):
     """A see message: cycle ``time`` and the seen objects in message order."""
 
@@ -230,38 +278,63 @@ def _json_table() -> bytes:
 
 
 _TO_JSON = _json_table()
-_DECODE = msgspec.json.Decoder(See).decode
+_DECODE_SEE = msgspec.json.Decoder(See).decode
+_DECODE_GLOBAL = msgspec.json.Decoder(SeeGlobal).decode
+
+
+def _fast(data: bytes, head: bytes, decode, tail: bytes):
+    """The JSON fast path for ``(HEAD TIME ((NAME) V...) ...)``; None when it does not apply."""
+    end = len(data)
+    if end and data[end - 1] == 0:
+        end -= 1
+    start = len(head)
+    sp = data.find(b" ", start, end)
+    if not (data.startswith(head) and sp > start and data.startswith(b" ((", sp) and end - sp > 6
+            and data[end - 2:end] == b"))"):
+        return None
+    body = (data[sp + 3:end - 2].translate(_TO_JSON)
+            .replace(b'",((', b'],["').replace(b",t]", b',"t"]').replace(b",k]", b',"k"]')
+            .replace(b"-0,", b"-0.0,").replace(b"-0]", b"-0.0]"))
+    if body[-2:] in (b",t", b",k"):
+        body = body[:-1] + b'"' + body[-1:] + b'"'
+    elif body[-3:] == b",-0":
+        body += b".0"
+    try:
+        return decode(b"[" + data[start:sp] + b',[["' + body + b"]]" + tail)
+    except (msgspec.DecodeError, msgspec.ValidationError):
+        return None
 
 
 def parse_see(data: bytes) -> See:
     """Parse a see message into a :class:`See`; :class:`ProtocolError` if it is not one."""
-    end = len(data)
-    if end and data[end - 1] == 0:
-        end -= 1
-    sp = data.find(b" ", 5, end)
-    if data.startswith(b"(see ") and sp > 5 and data.startswith(b" ((", sp) and end - sp > 6 \
-            and data[end - 2:end] == b"))":
-        body = (data[sp + 3:end - 2].translate(_TO_JSON)
-                .replace(b'",((', b'],["').replace(b",t]", b',"t"]').replace(b",k]", b',"k"]')
-                .replace(b"-0,", b"-0.0,").replace(b"-0]", b"-0.0]"))
-        if body[-2:] in (b",t", b",k"):
-            body = body[:-1] + b'"' + body[-1:] + b'"'
-        elif body[-3:] == b",-0":
-            body += b".0"
-        try:
-            return _DECODE(b"[" + data[5:sp] + b',[["' + body + b"]]]")
-        except (msgspec.DecodeError, msgspec.ValidationError):
-            pass
-    return _parse_see_exact(data)
+    return _fast(data, b"(see ", _DECODE_SEE, b"]") or _parse_see_exact(data)
+
+
+def parse_see_global(data: bytes) -> SeeGlobal:
+    """Parse a coach's ``(see_global ...)`` or ``(ok look ...)``; :class:`ProtocolError` if neither."""
+    if data.startswith(b"(ok look "):
+        return _fast(data, b"(ok look ", _DECODE_GLOBAL, b",true]") or _parse_exact(data, SeeGlobal, True)
+    return _fast(data, b"(see_global ", _DECODE_GLOBAL, b"]") or _parse_exact(data, SeeGlobal, False)
 
 
 def _parse_see_exact(data: bytes) -> See:
+    return _parse_exact(data, See, False)
+
+
+def _parse_exact(data: bytes, cls, look: bool):
+    """The exact path: the S-expression parser, then the same objects as the fast path."""
     exprs = parse(data)
     if len(exprs) != 1:
         raise ProtocolError("a see datagram holds one expression", 0)
     e = exprs[0]
-    if len(e) < 2 or e[0] != "see" or not isinstance(e[1], int) or isinstance(e[1], bool):
-        raise ProtocolError("expected (see TIME ...)", 0)
+    if look:
+        if e[:2] != ["ok", "look"]:
+            raise ProtocolError("expected (ok look TIME ...)", 0)
+        e = e[1:]
+    head = "see" if cls is See else "look" if look else "see_global"
+    if len(e) < 2 or e[0] != head or not isinstance(e[1], int) or isinstance(e[1], bool):
+        raise ProtocolError(f"expected ({head} TIME ...)", 0)
+    obj_cls = SeenObject if cls is See else GlobalObject
     objects = []
     for item in e[2:]:
         if not (isinstance(item, list) and item and isinstance(item[0], list) and item[0]):
@@ -278,6 +351,6 @@ def _parse_see_exact(data: bytes) -> See:
                 raise ProtocolError("nested see object name", 0)
             parts.append(f"'{atom}'" if isinstance(atom, Quoted) else
                          atom if isinstance(atom, str) else fmt_num(atom))
-        objects.append(SeenObject(",".join(parts), *[float(v) if not isinstance(v, str) else v
-                                                     for v in values]))
-    return See(e[1], objects)
+        objects.append(obj_cls(",".join(parts), *[float(v) if not isinstance(v, str) else v
+                                                  for v in values]))
+    return See(e[1], objects) if cls is See else SeeGlobal(e[1], objects, look)
