@@ -25,5 +25,7 @@ def base_parser(prog: str, team: str, description: str) -> argparse.ArgumentPars
                     help="real-time mode: seconds after sense_body to wait for a see (default 0.03)")
     ap.add_argument("--give-up", type=float, default=120.0,
                     help="exit after this many seconds without a server (default 120)")
+    ap.add_argument("--trace", default=None, metavar="FILE",
+                    help="write one line per cycle with the world model and the commands (debugging)")
     return ap
 

@@ -44,7 +44,8 @@ def log(msg: str) -> None:
 class Client:
     def __init__(self, host: str, port: int, team: str, version: float, wm: WorldModel,
                  agent: Agent, on_reconnect: Callable[[], None] | None = None,
-                 rt_wait: float = 0.03, idle_timeout: float = 5.0, give_up: float = 120.0) -> None:
+                 rt_wait: float = 0.03, idle_timeout: float = 5.0, give_up: float = 120.0,
+                 trace: str | None = None) -> None:
         self.addr = (host, port)
         self.team = team
         self.version = version
@@ -61,6 +62,7 @@ class Client:
         self.deadline: float | None = None
         self.cycles = 0
         self.decide_time = 0.0
+        self.trace = open(trace, "w", buffering=1 << 16) if trace else None
 
     # ------------------------------------------------------------------ connection
     def _send(self, text: str) -> None:
@@ -219,10 +221,23 @@ class Client:
             wm.note_commands(act.dash, act.turn, act.neck, act.kick_acc)
             cmd = act.encode()
             self.acted = wm.time
+            if self.trace is not None:
+                self._write_trace(cmd)
         if done:
             cmd += "(done)"
         if cmd:
             self._send(cmd)
+
+    def _write_trace(self, cmd: str) -> None:
+        """One line per cycle: time, my belief (self, ball, others with age) and the commands."""
+        wm = self.wm
+        f = lambda z: f"{z.real:.2f},{z.imag:.2f}"
+        others = " ".join(f"{k}{o.unum}={f(o.pos)}/{wm.time - o.seen}"
+                          for k, d in (("m", wm.mates), ("o", wm.opps)) for o in d.values()
+                          if o.unum != wm.unum or k == "o")
+        self.trace.write(f"{wm.time} me={f(wm.pos)} body={wm.body:.1f} neck={wm.neck:.0f} "
+                         f"ball={f(wm.ball.pos)}/{wm.time - wm.ball.seen} bv={f(wm.ball.vel)} "
+                         f"{others} cmd={cmd}\n")
 
 
 def make_world(team: str, n_mates: int, n_opps: int, rule) -> WorldModel:

@@ -30,7 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     wm = make_world(args.team, args.keepers, args.takers, RULES[args.confidence])
     agent = KeeperAgent(wm, policy, args.keepers, args.takers, (args.field, args.field))
     client = Client(args.host, args.port, args.team, args.version, wm, agent,
-                    rt_wait=args.rt_wait, give_up=args.give_up)
+                    rt_wait=args.rt_wait, give_up=args.give_up, trace=args.trace)
     try:
         status = client.run()
     finally:

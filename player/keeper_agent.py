@@ -58,9 +58,9 @@ class KeeperAgent:
         wm = self.wm
         sk = self.sk
         st = keeper_state(wm, self.n, self.m)
+        self._look_around(act)
         if st is None:
             sk.hold_ball(act)
-            self._look_around(act)
             return
         state = st[0]
         now = wm.time
@@ -82,7 +82,11 @@ class KeeperAgent:
         sk.kick_to(act, targets[action - 1][1])
 
     def _look_around(self, act: Actions) -> None:
-        """Paper's limited-vision default: turn the neck towards the least recently seen player."""
+        """With the ball, keep the state fresh: turn the neck to the least recently seen player.
+
+        This is the paper's limited-vision default ("HoldBall() and turn its neck"), used on
+        every cycle in possession, not only while the state is unknown.
+        """
         wm = self.wm
         others = [o for o in wm.mates.values() if o.unum != wm.unum] + list(wm.opps.values())
         stale = min(others, key=lambda o: o.seen)

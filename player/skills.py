@@ -17,6 +17,8 @@ from player.worldmodel import Mobile, WorldModel
 INTERCEPT_HORIZON = 30
 PASS_END_SPEED = 1.2
 CONE_RATIO = 0.3
+HOLD_STEP = 60.0
+HOLD_SIDE_SWITCH = 45.0
 
 
 class Skills:
@@ -30,6 +32,7 @@ class Skills:
         self._path: list[complex] = []
         self.search_sign = 1.0
         self.last_search = -100
+        self.hold_side = 1.0
 
     # ------------------------------------------------------------------ predictions
     def ball_path(self) -> list[complex]:
@@ -177,11 +180,23 @@ class Skills:
         self._kick_vel(act, (target - wm.ball.pos) - wm.ball.vel, rate)
 
     def kick_close_to_body(self, act: Actions, rel_angle: float, ratio: float) -> None:
-        """Place the ball next cycle at ``rel_angle`` (body-relative) close to my body."""
+        """Move the ball towards ``rel_angle`` (body-relative) close to my body.
+
+        The ball travels round the body at most HOLD_STEP degrees per kick: a kick straight
+        across would leave it too fast to stop on the other side.
+        """
         wm = self.wm
         p = self.p
         dist = p.player_size + p.ball_size + ratio * p.kickable_margin
-        target = wm.next_pos() + polar(dist, wm.body + rel_angle)
+        me = wm.next_pos()
+        want = wm.body + rel_angle
+        cur = angle_of(wm.ball.pos - me)
+        diff = norm_angle(want - cur)
+        if diff > HOLD_STEP:
+            want = cur + HOLD_STEP
+        elif diff < -HOLD_STEP:
+            want = cur - HOLD_STEP
+        target = me + polar(dist, want)
         delta = (target - wm.ball.pos) - wm.ball.vel
         rate = self._rate()
         if rate <= 0.0:
@@ -204,17 +219,18 @@ class Skills:
         rel_angle = 0.0
         if opp is not None:
             phi = angle_of(wm.pos - opp.pos)
-            obody = opp.body if opp.body is not None else angle_of(wm.pos - opp.pos) + 180.0
-            s = -1.0 if norm_angle(obody - phi) > 0 else 1.0
-            rel_angle = norm_angle(phi + 45.0 * s - wm.body)
+            obody = opp.body if opp.body is not None else phi  # unknown: assume it faces me
+            side = norm_angle(obody - phi)
+            if abs(side) > HOLD_SIDE_SWITCH:  # hysteresis: keep the side unless clearly wrong
+                self.hold_side = -1.0 if side > 0 else 1.0
+            rel_angle = norm_angle(phi + 45.0 * self.hold_side - wm.body)
         place = wm.pos + polar(0.7, wm.body + rel_angle)
-        if abs(wm.ball.pos - place) < 0.3:
-            if opp is None:
-                return  # the ball is where it should be and nobody is near: stay still
-            self.turn_to_angle(act, angle_of(wm.pos - opp.pos))
-            if abs((wm.ball.pos + wm.ball.vel) - wm.next_pos()) < 0.85 * p.kickable_area:
-                return
-            act.turn = 0.0
+        ball_next = wm.ball.pos + wm.ball.vel
+        if (abs(wm.ball.pos - place) < 0.3 and abs(wm.ball.vel) < 0.1
+                and abs(ball_next - wm.next_pos()) < 0.85 * p.kickable_area):
+            if opp is not None:  # in place: face away from the opponent meanwhile
+                self.turn_to_angle(act, angle_of(wm.pos - opp.pos))
+            return
         self.kick_close_to_body(act, rel_angle, ratio)
 
     def kick_to(self, act: Actions, target: complex, end_speed: float = PASS_END_SPEED) -> bool:

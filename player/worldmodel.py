@@ -19,6 +19,7 @@ from player.physics import apply_dash, turn_moment  # noqa: F401  (turn_moment u
 from player.sense import See, SenseBody
 
 NEVER = -10**9
+KICK_AGE = 2
 
 
 class Mobile:
@@ -81,6 +82,8 @@ class WorldModel:
         self._turn = 0.0
         self._neck = 0.0
         self._kick = 0j       # expected ball acceleration from my kick this cycle
+        self._kick_sent = False
+        self._kick_count = -1
         self.set_thresholds()
 
     # ------------------------------------------------------------------ confidence
@@ -104,6 +107,7 @@ class WorldModel:
         self._turn = turn
         self._neck = neck
         self._kick = kick
+        self._kick_sent = bool(kick)
 
     # ------------------------------------------------------------------ prediction
     def _advance(self, cycles: int) -> None:
@@ -152,6 +156,11 @@ class WorldModel:
         if abs(self.neck - sb.head_angle) >= 1.0:
             self.neck = sb.head_angle
         self.effort = sb.effort
+        kicks = sb.counts.get("kick", -1)
+        if self._kick_sent and kicks == self._kick_count:
+            self.ball.seen = NEVER  # the kick missed: the ball is not where I believed
+        self._kick_sent = False
+        self._kick_count = kicks
         self.vel = polar(sb.speed, self.body + self.neck + sb.speed_dir)
 
     def on_see(self, s: See) -> None:
@@ -297,7 +306,9 @@ class WorldModel:
         return self.ball.pos - self.pos
 
     def kickable(self) -> bool:
-        return self.ball_ok() and abs(self.ball.pos - self.pos) < self.p.kickable_area
+        """The ball is within kick range (by a fresh estimate: at most KICK_AGE cycles old)."""
+        return (self.time - self.ball.seen <= KICK_AGE
+                and abs(self.ball.pos - self.pos) < self.p.kickable_area)
 
     def usable_mates(self) -> list[Mobile]:
         return [o for o in self.mates.values() if o.unum != self.unum and self.player_ok(o)]
