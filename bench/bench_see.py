@@ -48,7 +48,11 @@ def scramble(w: World, players: list, rng: random.Random) -> None:
         p.body, p.neck = rng.uniform(-180, 180), rng.uniform(-90, 90)
 
 
-def run() -> None:
+def one_by_one(w, players, rng):
+    return [see_message(w, p, rng) for p in players]
+
+
+def measure(build, label: str) -> None:
     w, players, rng = make_world(7)
     see_rng = w.rng_see
     per_cycle = []
@@ -58,14 +62,17 @@ def run() -> None:
         for _c in range(CYCLES):
             scramble(w, players, rng)
             t0 = time.perf_counter()
-            for p in players:
-                msg = see_message(w, p, see_rng)
+            msgs = build(w, players, see_rng)
             total += time.perf_counter() - t0
-            sizes.append(len(msg))
+            sizes.append(len(msgs[0]))
         per_cycle.append(total / CYCLES * 1e6)
-    print(f"see, 3v2, 5 players, v15 normal/high: {statistics.mean(per_cycle):.1f} us/cycle mean,"
-          f" {min(per_cycle):.1f} us/cycle best of {REPEATS} x {CYCLES} cycles"
+    print(f"see {label}, 3v2, 5 players, v15 normal/high: {statistics.mean(per_cycle):.1f} us/cycle"
+          f" mean, {min(per_cycle):.1f} us/cycle best of {REPEATS} x {CYCLES} cycles"
           f" (target <= 150); mean message {statistics.mean(sizes):.0f} bytes")
+
+
+def run() -> None:
+    measure(one_by_one, "see_message x5")
 
 
 if __name__ == "__main__":

@@ -240,17 +240,31 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
     rnd = o.rnd
     ffar, ftoo = o.flag_far, o.flag_too
     mvx, mvy = 0.0 - o.vx, 0.0 - o.vy
+    c0 = px * hx + py * hy
+    c1 = py * hx - px * hy
+    near_m = near * (1.0 + 1e-9)
     for fx, fy, name, close in (names.flags_new if o.version >= 4.0 else names.flags_old):
+        if narrow:
+            fwd = fx * hx + fy * hy - c0
+            if fwd <= 0.0:
+                if fwd < -near_m:
+                    continue
+                dx = fx - px
+                dy = fy - py
+                if dx * dx + dy * dy > near2:
+                    continue
+            else:
+                side = fy * hx - fx * hy - c1
+                if side > tan_half * fwd or -side > tan_half * fwd:
+                    if fwd > near_m:
+                        continue
+                    dx = fx - px
+                    dy = fy - py
+                    if dx * dx + dy * dy > near2:
+                        continue
         dx = fx - px
         dy = fy - py
         d2 = dx * dx + dy * dy
-        if narrow and d2 > near2:
-            fwd = dx * hx + dy * hy
-            if fwd <= 0.0:
-                continue
-            side = dy * hx - dx * hy
-            if side > tan_half * fwd or -side > tan_half * fwd:
-                continue
         d = _sqrt(d2)
         if d >= vmax and d2 > near2:
             continue

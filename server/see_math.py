@@ -88,7 +88,10 @@ class SelfFocusDist:
         self._cache: dict[int, tuple[float, str]] = {}
 
     def get(self, d: float) -> tuple[float, str]:
-        k = round(_log(d + EPS) / self.q)
+        return self.by_key(round(_log(d + EPS) / self.q))
+
+    def by_key(self, k: int) -> tuple[float, str]:
+        """The entry for ``k = rint(ln(d + EPS) / q)``."""
         hit = self._cache.get(k)
         if hit is None:
             v = quantize(_exp(k * self.q), 0.1)
