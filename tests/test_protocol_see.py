@@ -1,0 +1,97 @@
+"""Typed see / see_global: fast path equals the exact parser; formatting round-trips; fuzzing."""
+
+import pytest
+from hypothesis import given, strategies as st
+
+from protocol.landmarks import FLAGS, LINES
+from protocol.see import (
+    See, SeeGlobal, SeenObject, _parse_exact, ball_name, close_name, landmark_name, parse_see,
+    parse_see_global, player_name,
+)
+from protocol.sexp import ProtocolError, fmt_num
+
+_val = st.one_of(st.integers(-180, 180), st.floats(-200, 200, allow_nan=False).map(lambda f: float(fmt_num(f))),
+                 st.just(-0.0))
+_team = st.from_regex(r"[A-Za-z][A-Za-z0-9_\-]{0,9}", fullmatch=True)
+
+
+@st.composite
+def _object(draw) -> SeenObject:
+    version = draw(st.sampled_from([5, 9, 13, 19]))
+    kind = draw(st.sampled_from(["flag", "line", "ball", "player", "close"]))
+    if kind == "flag":
+        name = landmark_name(draw(st.sampled_from(FLAGS)), version)
+    elif kind == "line":
+        name = landmark_name(draw(st.sampled_from(LINES)), version)
+    elif kind == "ball":
+        name = ball_name(version)
+    elif kind == "close":
+        name = close_name(draw(st.sampled_from("FGBP")), version)
+    else:
+        name = player_name(version, draw(st.none() | _team), draw(st.integers(0, 11)), draw(st.booleans()))
+    values = draw(st.lists(_val, min_size=1, max_size=7))
+    if kind == "player" and draw(st.booleans()):
+        values.append(draw(st.sampled_from(["t", "k"])))
+    return SeenObject.make(name, *values)
+
+
+@given(st.integers(0, 6000), st.lists(_object(), max_size=12))
+def test_format_then_parse_is_identity_on_both_paths(time: int, objects) -> None:
+    see = See(time, objects)
+    data = see.format()
+    assert parse_see(data) == see
+    assert _parse_exact(data, See, False) == see
+    assert parse_see(data).format() == data
+
+
+@given(st.binary(max_size=200))
+def test_arbitrary_bytes_raise_only_protocol_error(data: bytes) -> None:
+    for f in (parse_see, parse_see_global):
+        try:
+            f(b"(see 1 ((f c) " + data)
+            f(data)
+        except ProtocolError:
+            pass
+
+
+@given(st.integers(0, 3), st.binary(max_size=20))
+def test_mutated_real_see_agrees_with_exact_parser(cut: int, junk: bytes) -> None:
+    base = b'(see 5 ((f c) 11.1 -27 0 0) ((p "Left" 2) 27.1 -2 -0.542 -0 -130 -160 t) ((l r) 62.8 90))'
+    data = base[: len(base) - cut] + junk
+    try:
+        fast = parse_see(data)
+    except ProtocolError:
+        with pytest.raises(ProtocolError):
+            _parse_exact(data, See, False)
+        return
+    assert fast == _parse_exact(data, See, False)
+
+
+def test_properties_of_seen_objects() -> None:
+    see = parse_see(b'(see 5 ((f c) 11.1 -27 0.2 -0.5) ((p "Left" 2 goalie) 27.1 -2 -0.542 -0 -130 -160 44 t)'
+                    b' ((p "Left") 24.5 -2 30 k) ((p) 50 3) ((B) 1 2) ((l r) 62.8 90))\0')
+    f, g, p, anon, ball, line = see.objects
+    assert (f.kind, f.dist, f.dir, f.dist_chg, f.dir_chg, f.name) == ("f", 11.1, -27.0, 0.2, -0.5, "f c")
+    assert (g.team, g.unum, g.goalie, g.body, g.head, g.point_dir, g.flag) == ("Left", 2, True, -130, -160, 44, "t")
+    assert (p.team, p.unum, p.point_dir, p.flag, p.dist_chg) == ("Left", 0, 30.0, "k", None)
+    assert (anon.team, anon.unum, ball.close, line.name) == (None, 0, True, "l r")
+    low = parse_see(b"(see 9 ((f g r b) 16) ((l r) 90))\0").objects[0]
+    assert (low.dist, low.dir) == (None, 16.0)
+
+
+def test_long_names_for_old_clients() -> None:
+    assert player_name(5, "Keepers", 3, True) == "player Keepers 3"
+    assert player_name(19, "Keepers", 3, True) == 'p "Keepers" 3 goalie'
+    assert landmark_name(FLAGS[1], 3) == "flag c t" and close_name("B", 5) == "Ball"
+    o = parse_see(b"(see 1 ((player Keepers 3) 10 20 0 0 5 6) ((flag c t) 3 4))").objects[0]
+    assert (o.team, o.unum, o.kind) == ("Keepers", 3, "p")
+
+
+def test_see_global_and_look() -> None:
+    data = b'(ok look 0 ((g r) 52.5 0) ((g l) -52.5 0) ((b) 0 0 0 0) ((p "Keepers" 1) -5 -5 0 0 0 0))'
+    g = parse_see_global(data)
+    assert g.look and g.time == 0 and g.format(nul=False) == data
+    p = parse_see_global(b'(see_global 3 ((p "K" 1 goalie) 1 2 0.5 -0 90 10 45 k))').objects[0]
+    assert (p.x, p.y, p.vx, p.vy, p.body, p.neck, p.point_dir, p.flag, p.goalie) == \
+        (1, 2, 0.5, 0, 90, 10, 45, "k", True)
+    assert SeeGlobal(3, [p]).format(nul=False) == b'(see_global 3 ((p "K" 1 goalie) 1 2 0.5 -0 90 10 45 k))'
