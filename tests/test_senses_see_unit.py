@@ -1,0 +1,231 @@
+"""see: cone edges, the near zone, names hidden by distance, view modes, fields by version."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from protocol.params import PlayerParam, PlayerType, ServerParam
+from server.see import see_message
+from server.see_math import noisy_dist, quantize, rint
+from server.see_timing import (change_view, cycle_schedule, first_schedule, see_interval,
+                               synch_see_on, view_angle, visual_due)
+from server.world import World
+from tests.test_senses_see_conformance import DROP, KEEP, split_objects
+
+
+def world(version: float = 15.0):
+    """Observer l1 at (-30, 20) facing +x (towards the lower-left quarter: few flags in view)."""
+    sp = ServerParam()
+    w = World(sp, PlayerParam(), [PlayerType.default(sp)], seed=3)
+    w.team_l, w.team_r = "A", "B"
+    me = w.player("l", 1)
+    me.team, me.version, me.enabled = "A", version, True
+    me.x, me.y, me.body, me.neck = -30.0, 20.0, 0.0, 0.0
+    w.ball.x, w.ball.y = 100.0, 100.0  # far away, out of every cone
+    return w, me
+
+
+def other(w, side: str, unum: int, dist: float, deg: float, version: float = 15.0):
+    me = w.player("l", 1)
+    q = w.player(side, unum)
+    q.team, q.version, q.enabled = w.team_name(side), version, True
+    q.x = me.x + dist * math.cos(math.radians(deg))
+    q.y = me.y + dist * math.sin(math.radians(deg))
+    return q
+
+
+def objs(w, me, rng=KEEP, kind: str = ""):
+    return [o for o in split_objects(see_message(w, me, rng).decode()) if o.startswith(kind)]
+
+
+def place_ball(w, me, dist: float, deg: float):
+    w.ball.x = me.x + dist * math.cos(math.radians(deg))
+    w.ball.y = me.y + dist * math.sin(math.radians(deg))
+
+
+def test_message_frame_and_nul():
+    w, me = world()
+    w.time = 42
+    msg = see_message(w, me, KEEP)
+    assert msg.startswith(b"(see 42 (") and msg.endswith(b")\0") and msg.count(b"\0") == 1
+
+
+def test_cone_edges_for_the_ball():
+    w, me = world()
+    place_ball(w, me, 10.0, 44.9)
+    assert objs(w, me, kind="((b)") == ["((b) 10 45 0 0)"]
+    place_ball(w, me, 10.0, -44.9)
+    assert objs(w, me, kind="((b)") == ["((b) 10 -45 0 0)"]
+    place_ball(w, me, 10.0, 45.1)
+    assert objs(w, me, kind="((b)") == [] and objs(w, me, kind="((B)") == []
+
+
+def test_near_zone_behind_is_reported_with_close_names():
+    w, me = world()
+    place_ball(w, me, 2.5, 180.0)
+    assert objs(w, me, kind="((B)") == ["((B) 2.5 180)"]
+    place_ball(w, me, 3.05, 180.0)
+    assert objs(w, me, kind="((B)") == []
+    other(w, "r", 4, 2.0, -90.0)
+    assert objs(w, me, kind="((P)") == ["((P) 2 -90)"]
+    # a flag 2 m behind: (f l b) is at (-52.5, 34)
+    me.x, me.y, me.body = -50.5, 34.0, 0.0
+    assert "((F) 2 180)" in objs(w, me)
+
+
+def test_rotated_head_moves_the_cone():
+    w, me = world()
+    me.body, me.neck = 90.0, -60.0  # head at +30 deg
+    place_ball(w, me, 10.0, 70.0)
+    assert objs(w, me, kind="((b)") == ["((b) 10 40 0 0)"]
+    place_ball(w, me, 10.0, 80.0)
+    assert objs(w, me, kind="((b)") == []
+
+
+@pytest.mark.parametrize("dist, keep, drop", [
+    (15.0, '((p "B" 2) 14.9 0 0 0 0 0)', '((p "B" 2) 14.9 0 0 0 0 0)'),
+    (30.0, '((p "B" 2) 30 0 0 0 0 0)', '((p "B") 30 0)'),
+    (50.0, '((p "B") 49.4 0)', "((p) 49.4 0)"),
+    (65.0, "((p) 66.7 0)", "((p) 66.7 0)"),
+])
+def test_names_hidden_by_distance_before_v18(dist, keep, drop):
+    w, me = world()
+    other(w, "r", 2, dist, 0.0)
+    assert objs(w, me, KEEP, "((p") == [keep]
+    assert objs(w, me, DROP, "((p") == [drop]
+
+
+def test_v18_keeps_the_team_name_at_any_distance():
+    w, me = world(18.0)
+    synch_see_on(me)
+    other(w, "r", 2, 65.0, 0.0)
+    assert objs(w, me, DROP, "((p") == ['((p "B") 66.7 0)']
+
+
+def test_goalie_and_teammate_names_and_v13_flags():
+    w, me = world()
+    q = other(w, "l", 5, 10.0, 10.0)
+    q.goalie = True
+    q.body, q.neck = 45.0, 30.0
+    q.tackle_expires = 3
+    assert objs(w, me, kind="((p") == ['((p "A" 5 goalie) 10 10 0 0 45 75 t)']
+    q.tackle_expires = 0
+    q.kick_cycles = 0
+    assert objs(w, me, kind="((p") == ['((p "A" 5 goalie) 10 10 0 0 45 75 k)']
+    me.version = 12.0
+    assert objs(w, me, kind="((p") == ['((p "A" 5 goalie) 10 10 0 0 45 75)']
+
+
+def test_pointing_direction_v8():
+    w, me = world(9.0)
+    q = other(w, "r", 3, 10.0, 0.0)
+    q.arm_expires = 10
+    q.arm_tx, q.arm_ty = q.x, q.y + 20.0  # points along +y = 90 deg
+    assert objs(w, me, kind="((p") == ['((p "B" 3) 10 0 0 0 0 0 90)']
+
+
+@pytest.mark.parametrize("version, expect", [
+    (7.0, '((p "B" 3) 10 11 0 0 20 20)'),
+    (6.0, '((p "B" 3) 10 10 0 0 19 19)'),
+    (5.0, "((player B 3) 10 10 0 0 19 19)"),
+    (4.0, "((player B 3) 10 10 0 0 19)"),
+    (3.0, "((player B 3) 10 10 0 0)"),
+])
+def test_player_fields_and_rounding_by_version(version, expect):
+    w, me = world(version)
+    q = other(w, "r", 3, 10.0, 10.6)
+    q.body = 19.6
+    assert objs(w, me, kind="((p") == [expect]
+
+
+def test_low_quality_sends_directions_only():
+    w, me = world()
+    assert change_view(w.sp, me, "normal", "low")
+    place_ball(w, me, 10.0, 20.0)
+    other(w, "r", 2, 10.0, -20.0)
+    got = objs(w, me)
+    assert "((b) 20)" in got and '((p "B" 2) -20)' in got
+    assert all(len(o.split(")")[-2].split()) == 1 for o in got)
+
+
+def test_velocity_fields_use_rcssserver_rounding():
+    w, me = world()
+    me.vx, me.vy = 0.3, -0.1
+    place_ball(w, me, 10.0, 20.0)
+    w.ball.vx, w.ball.vy = -1.0, 0.5
+    d = 10.0
+    ex, ey = math.cos(math.radians(20.0)), math.sin(math.radians(20.0))
+    rvx, rvy = w.ball.vx - me.vx, w.ball.vy - me.vy
+    noisy = noisy_dist(d, d, 0.1)
+    dist_chg = noisy * quantize((rvx * ex + rvy * ey) / d, 0.02)
+    dir_chg = quantize(math.degrees((rvy * ex - rvx * ey) / d), 0.1)
+    (ball,) = objs(w, me, kind="((b)")
+    assert ball == "((b) %g 20 %g %g)" % (noisy, dist_chg, dir_chg)
+    assert rint(-0.3) == 0.0 and math.copysign(1.0, rint(-0.3)) < 0
+
+
+def test_lines_inside_and_outside_the_pitch():
+    w, me = world()
+    lines = [o for o in objs(w, me) if o.startswith("((l ")]
+    assert len(lines) == 1 and lines[0].startswith("((l r) ") and lines[0].endswith(" 90)")
+    me.x, me.y, me.body = -55.0, 36.0, -45.0  # outside the bottom-left corner, looking in
+    lines = [o for o in objs(w, me) if o.startswith("((l ")]
+    assert [ln.split(")")[0] for ln in lines] == ["((l l", "((l t"]
+
+
+def test_focus_point_changes_the_distance_for_v18():
+    w, me = world(18.0)
+    synch_see_on(me)
+    place_ball(w, me, 10.1, 0.0)
+    (plain,) = objs(w, me, kind="((b)")
+    me.focus_dist, me.focus_dir = 15.0, 0.0
+    (focused,) = objs(w, me, kind="((b)")
+    assert plain.startswith("((b) 10 0 ")
+    assert focused.startswith("((b) %g 0 " % noisy_dist(10.1, 4.9, 0.1)) and "10.1" in focused
+
+
+def test_view_widths_qualities_intervals_and_cones():
+    w, me = world()
+    sp = w.sp
+    expect = {("narrow", "high"): (45, 2), ("normal", "high"): (90, 4), ("wide", "high"): (180, 8),
+              ("narrow", "low"): (45, 1), ("normal", "low"): (90, 2), ("wide", "low"): (180, 4)}
+    for (width, quality), (cone, ticks) in expect.items():
+        assert change_view(sp, me, width, quality)
+        assert math.isclose(math.degrees(view_angle(sp, me)), cone)
+        assert see_interval(me) == ticks
+        me.see_count = 0
+        due = [visual_due(me) for _ in range(3 * ticks)]
+        assert due == ([False] * (ticks - 1) + [True]) * 3
+    assert me.change_view_count == 6
+    assert not change_view(sp, me, "huge", "high") and not change_view(sp, me, "normal", "mid")
+    synch_see_on(me)
+    for width, cone, cycles in (("narrow", 60, 1), ("normal", 120, 2), ("wide", 180, 3)):
+        assert change_view(sp, me, width, "high")
+        assert math.isclose(math.degrees(view_angle(sp, me)), cone)
+        assert see_interval(me) == cycles
+    assert not change_view(sp, me, "normal", "low") and me.view_quality == "high"
+    assert me.change_view_count == 9
+
+
+def test_synch_see_cone_is_wider():
+    w, me = world(18.0)
+    place_ball(w, me, 10.0, 55.0)
+    assert objs(w, me, kind="((b)") == []
+    synch_see_on(me)
+    assert objs(w, me, kind="((b)") == ["((b) 10 55 0 0)"]
+
+
+def test_timer_schedule_matches_rcssserver():
+    sp = ServerParam()
+    sp.synch_mode = True
+    sched = cycle_schedule(sp)
+    assert len(sched) == 3
+    assert sum(ev == "tick" for seg in sched for _t, ev in seg) == 8
+    assert all([t for t, ev in seg if ev == "think"] == [60] for seg in sched)
+    assert all(seg[0][0] == 0 and "synch_see" in [ev for _t, ev in seg[:2]] for seg in sched)
+    assert [t for t, ev in sched[0] if ev == "tick"] == [20, 50, 90]
+    assert first_schedule(sp)[0] == (10, "synch_see")
+    sp.synch_mode = False
+    assert all("think" not in [ev for _t, ev in seg] for seg in cycle_schedule(sp))
