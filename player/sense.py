@@ -99,6 +99,7 @@ class SenseBody(NamedTuple):
     stamina: float
     effort: float
     view_width: str
+    ball_collision: bool  # (collision (ball)) since the previous sense_body (v12+)
 
 
 def parse_sense_body(msg: str) -> SenseBody | None:
@@ -120,7 +121,8 @@ def parse_sense_body(msg: str) -> SenseBody | None:
     try:
         return SenseBody(int(m.group(1)), float(sp[0]), float(sp[1]) if len(sp) > 1 else 0.0,
                          float(items.get("head_angle", "0")), counts, float(st[0]),
-                         float(st[1]) if len(st) > 1 else 1.0, vm[-1] if vm else "normal")
+                         float(st[1]) if len(st) > 1 else 1.0, vm[-1] if vm else "normal",
+                         "(collision (ball)" in msg)
     except (ValueError, IndexError):
         return None
 

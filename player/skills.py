@@ -18,7 +18,6 @@ INTERCEPT_HORIZON = 30
 PASS_END_SPEED = 1.2
 CONE_RATIO = 0.3
 HOLD_STEP = 60.0
-HOLD_SIDE_SWITCH = 45.0
 
 
 class Skills:
@@ -32,7 +31,6 @@ class Skills:
         self._path: list[complex] = []
         self.search_sign = 1.0
         self.last_search = -100
-        self.hold_side = 1.0
 
     # ------------------------------------------------------------------ predictions
     def ball_path(self) -> list[complex]:
@@ -216,14 +214,15 @@ class Skills:
             d = abs(o.pos - wm.ball.pos)
             if d < best:
                 opp, best = o, d
-        rel_angle = 0.0
-        if opp is not None:
+        if opp is None:  # nobody near: leave a controlled ball where it is
+            if abs(wm.ball.vel) < 0.1 and abs(wm.ball.pos + wm.ball.vel - wm.next_pos()) < 0.85 * p.kickable_area:
+                return
+            rel_angle = norm_angle(angle_of(wm.ball.pos - wm.pos) - wm.body)
+        else:  # 45 degrees off the line away from the opponent, on the ball's current side
             phi = angle_of(wm.pos - opp.pos)
-            obody = opp.body if opp.body is not None else phi  # unknown: assume it faces me
-            side = norm_angle(obody - phi)
-            if abs(side) > HOLD_SIDE_SWITCH:  # hysteresis: keep the side unless clearly wrong
-                self.hold_side = -1.0 if side > 0 else 1.0
-            rel_angle = norm_angle(phi + 45.0 * self.hold_side - wm.body)
+            cur = norm_angle(angle_of(wm.ball.pos - wm.pos) - phi)
+            side = 1.0 if cur >= 0 else -1.0
+            rel_angle = norm_angle(phi + 45.0 * side - wm.body)
         place = wm.pos + polar(0.7, wm.body + rel_angle)
         ball_next = wm.ball.pos + wm.ball.vel
         if (abs(wm.ball.pos - place) < 0.3 and abs(wm.ball.vel) < 0.1

@@ -136,6 +136,7 @@ class WorldModel:
             b = self.ball
             b.pos += b.vel
             b.vel *= p.ball_decay
+            self._collide(b)
             for o in self.mates.values():
                 o.pos += o.vel
                 o.vel *= p.player_decay
@@ -145,6 +146,15 @@ class WorldModel:
         self._dash = None
         self._turn = self._neck = 0.0
         self._kick = 0j
+
+    def _collide(self, b: Mobile) -> None:
+        """rcssserver's ball-player collision: overlap pushes the ball out, velocity x -0.1."""
+        rel = b.pos - self.pos
+        d = abs(rel)
+        r = self.p.player_size + self.p.ball_size
+        if d < r:
+            b.pos = self.pos + (rel / d * r if d > 1e-9 else polar(r, self.body))
+            b.vel *= -0.1
 
     # ------------------------------------------------------------------ sensors
     def on_sense_body(self, sb: SenseBody) -> None:
@@ -161,6 +171,13 @@ class WorldModel:
             self.ball.seen = NEVER  # the kick missed: the ball is not where I believed
         self._kick_sent = False
         self._kick_count = kicks
+        if sb.ball_collision:  # the ball bounced off me: it is at my edge, almost still
+            b = self.ball
+            rel = b.pos - self.pos
+            r = self.p.player_size + self.p.ball_size
+            if abs(rel) > r + 0.05:
+                b.pos = self.pos + (rel / abs(rel) * r if abs(rel) > 1e-9 else polar(r, self.body))
+                b.vel *= -0.1
         self.vel = polar(sb.speed, self.body + self.neck + sb.speed_dir)
 
     def on_see(self, s: See) -> None:
