@@ -1,0 +1,212 @@
+"""Server throughput in synchronous mode against the transport floor, measured in the same run.
+
+1. ``python -m server`` in synchronous keepaway mode (3 keepers, 2 takers: 5 players).  One
+   client process drives 5 raw UDP players; each answers every ``(think)`` with one command and
+   ``(done)``.  We count simulated cycles per second and record, per cycle, the sizes of the
+   datagrams each player received.
+2. The floor: a bare Python UDP loop that sends every player datagrams of exactly those sizes,
+   then ``(think)``, waits for the 5 ``(done)``s and repeats; nothing else.  The same client
+   process code talks to it.
+
+Prints cycles/s for both, their ratio (target >= 50%) and the server's peak RSS.
+Run: ``.venv/bin/python bench/bench_server.py [--seconds S]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import selectors
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+HOST = "127.0.0.1"
+N_PLAYERS = 5
+
+
+def _free_port() -> int:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind((HOST, 0))
+    p = s.getsockname()[1]
+    s.close()
+    return p
+
+
+# ------------------------------------------------------------------ the client process
+
+
+def run_clients(port: int, seconds: float, warmup: float) -> dict:
+    """5 players: join, then answer each (think) with (dash 50) and (done)."""
+    sel = selectors.DefaultSelector()
+    socks = []
+    for i in range(N_PLAYERS):
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.bind((HOST, 0))
+        s.setblocking(False)
+        team = "keepers" if i < 3 else "takers"
+        s.sendto(b"(init %s (version 15))\0" % team.encode(), (HOST, port))
+        sel.register(s, selectors.EVENT_READ, i)
+        socks.append(s)
+    peers: list = [None] * N_PLAYERS
+    sizes: list[list[int]] = [[] for _ in range(N_PLAYERS)]
+    patterns: list[list[list[int]]] = [[] for _ in range(N_PLAYERS)]
+    thinks = 0
+    t_start = time.monotonic()
+    t_measure = None
+    measured = 0
+    cmd = b"(dash 50)\0"
+    done = b"(done)\0"
+    while True:
+        now = time.monotonic()
+        if t_measure is None and now - t_start > warmup:
+            t_measure = now
+            measured = thinks
+        if t_measure is not None and now - t_measure > seconds:
+            break
+        if now - t_start > warmup + seconds + 30:
+            break
+        for key, _ev in sel.select(timeout=1.0):
+            s = key.fileobj
+            i = key.data
+            while True:
+                try:
+                    data, addr = s.recvfrom(65536)
+                except BlockingIOError:
+                    break
+                if peers[i] is None:
+                    peers[i] = addr
+                if data.startswith(b"(think)"):
+                    s.sendto(cmd, peers[i])
+                    s.sendto(done, peers[i])
+                    if i == 0:
+                        thinks += 1
+                    if t_measure is not None and len(patterns[i]) < 300:
+                        patterns[i].append(sizes[i] + [len(data)])
+                    sizes[i] = []
+                else:
+                    sizes[i].append(len(data))
+    elapsed = time.monotonic() - (t_measure or t_start)
+    for s in socks:
+        s.close()
+    return {"cycles": thinks - measured, "seconds": elapsed, "patterns": patterns}
+
+
+# ------------------------------------------------------------------ the floor
+
+
+def run_floor(port: int, patterns_file: str) -> None:
+    """A bare UDP loop: per cycle, datagrams of the recorded sizes to each player, (think),
+    then wait for every (done).  No parsing beyond spotting '(done'."""
+    patterns = json.loads(Path(patterns_file).read_text())
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.bind((HOST, port))
+    peers: list = []
+    while len(peers) < N_PLAYERS:
+        data, addr = sock.recvfrom(65536)
+        if addr not in peers:
+            peers.append(addr)
+            sock.sendto(b"(init l %d before_kick_off)\0" % len(peers), addr)
+    blobs = [[[b"x" * (n - 1) + b"\0" for n in cyc[:-1]] for cyc in pat] for pat in patterns]
+    think = b"(think)\0"
+    index = {a: i for i, a in enumerate(peers)}
+    k = 0
+    while True:
+        for i, a in enumerate(peers):
+            pat = blobs[i]
+            for b in pat[k % len(pat)] if pat else ():
+                sock.sendto(b, a)
+            sock.sendto(think, a)
+        k += 1
+        waiting = set(range(N_PLAYERS))
+        while waiting:
+            data, addr = sock.recvfrom(65536)
+            if b"(done" in data:
+                waiting.discard(index.get(addr, -1))
+
+
+# ------------------------------------------------------------------ driver
+
+
+def _rss_kb(pid: int) -> int:
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1])
+    except OSError:
+        pass
+    return -1
+
+
+def _clients(port: int, seconds: float, warmup: float) -> dict:
+    out = subprocess.run([sys.executable, __file__, "--client", str(port), str(seconds),
+                          str(warmup)], capture_output=True, text=True, timeout=seconds + warmup + 60)
+    return json.loads(out.stdout)
+
+
+def _kill(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--client", nargs=3)
+    ap.add_argument("--floor", nargs=2)
+    a = ap.parse_args()
+    if a.client:
+        print(json.dumps(run_clients(int(a.client[0]), float(a.client[1]), float(a.client[2]))))
+        return
+    if a.floor:
+        run_floor(int(a.floor[0]), a.floor[1])
+        return
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    port, cport, oport = _free_port(), _free_port(), _free_port()
+    server = subprocess.Popen(
+        [sys.executable, "-m", "server", f"server::port={port}", f"server::coach_port={cport}",
+         f"server::olcoach_port={oport}", "server::synch_mode=true", "server::keepaway=true",
+         "server::keepaway_start=0", "server::keepaway_logging=false",
+         "server::game_logging=false", "server::text_logging=false", "server::half_time=-1",
+         "server::use_offside=false", "--seed", "1"],
+        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+        start_new_session=True)
+    try:
+        for line in server.stdout:
+            if b"ready" in line:
+                break
+        res = _clients(port, a.seconds, 2.0)
+        rss = _rss_kb(server.pid)
+    finally:
+        _kill(server)
+    srv_rate = res["cycles"] / res["seconds"]
+    pfile = Path(f"/tmp/bench_server_patterns_{os.getpid()}.json")
+    pfile.write_text(json.dumps(res["patterns"]))
+    fport = _free_port()
+    floor = subprocess.Popen([sys.executable, __file__, "--floor", str(fport), str(pfile)],
+                             env=env, start_new_session=True)
+    try:
+        time.sleep(0.5)
+        fres = _clients(fport, a.seconds, 1.0)
+    finally:
+        _kill(floor)
+        pfile.unlink(missing_ok=True)
+    floor_rate = fres["cycles"] / fres["seconds"]
+    sizes = [sum(c[:-1]) for p in res["patterns"] for c in p]
+    print("bench_server: synchronous mode, 5 players (3v2 keepaway), each (think) answered with "
+          "one command + (done)")
+    print(f"  server:          {srv_rate:8.1f} cycles/s  ({res['cycles']} cycles in {res['seconds']:.1f} s)")
+    print(f"  transport floor: {floor_rate:8.1f} cycles/s  (bare Python UDP, same message sizes; "
+          f"{sum(sizes) / max(1, len(sizes)):.0f} bytes/player/cycle + think)")
+    print(f"  ratio:           {100.0 * srv_rate / floor_rate:8.1f} %  (target >= 50 %)")
+    print(f"  server peak RSS: {rss / 1024:8.1f} MB  (target <= 80 MB)")
+
+
+if __name__ == "__main__":
+    main()
