@@ -111,3 +111,12 @@ def test_figure6_generalisation_from_one_example():
         assert predict(8.0 + k + 0.2) == pytest.approx(8.0 - k)
         assert predict(8.0 - k - 0.2) == pytest.approx(8.0 - k)
     assert predict(16.0 + 0.2) == 0.0 and predict(-0.2) == 0.0
+
+
+def test_full_memory_shares_slots_instead_of_stopping():
+    coder = TileCoder([1.0], n_actions=2, tilings=8, table=CollisionTable(16))
+    for x in range(20):                                   # 20 values x 16 tiles >> 16 slots
+        block = coder.tiles([float(x)])
+        assert block.shape == (1, 16) and block.min() >= 0 and block.max() < 16
+    st = coder.table.stats()
+    assert st.stored == 16 and st.shared > 0

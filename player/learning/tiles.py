@@ -31,6 +31,7 @@ DEFAULT_TILINGS = 32               # paper: 32 tilings per variable
 DEFAULT_MEMORY = 1 << 20           # the original RL_MEMORY_SIZE; 3v2 uses about 1.5 % of it
 _MEMO_LIMIT = 1 << 18              # (variable, q) entries memoised before the memo is reset
 _BIG = 1e9                         # |s / width| is clipped to this for non-finite or absurd input
+MAX_PROBES = 1024                  # a table this crowded is full: the tile shares its home slot
 
 
 def glibc_rand(seed: int, count: int) -> list[int]:
@@ -64,6 +65,7 @@ class CollisionStats:
     displaced: int       # of those, tiles placed by probing (their home slot was taken)
     probes: int          # probe steps spent placing them
     memory: int          # slots in the table
+    shared: int = 0      # tile look-ups that found the table full and shared their home slot
 
     @property
     def collision_rate(self) -> float:
@@ -86,12 +88,14 @@ class CollisionTable:
         self.stored = 0
         self.displaced = 0
         self.probes = 0
+        self.shared = 0
 
     def place(self, home: np.ndarray, check: np.ndarray, slot_sum: np.ndarray) -> np.ndarray:
         """Slots for tiles given their home slots, check values and UNH slot sums, in order.
 
         Tiles already present resolve in a few vector operations; new tiles claim slots one by
-        one in the given order, exactly as tiles2 does.
+        one in the given order, exactly as tiles2 does. Where tiles2 would abort ("Out of
+        Memory"), a tile that finds no place within MAX_PROBES probes shares its home slot.
         """
         data = self.data
         slots = home.copy()
@@ -111,13 +115,16 @@ class CollisionTable:
             live = live[moving]
             pos[live] = (pos[live] + step[live]) & self.mask
             probes[live] += 1
-            if probes[live].max(initial=0) > self.size:
-                raise MemoryError("tile coding memory is full; raise --memory-size")
+            live = live[probes[live] < MAX_PROBES]
         for k in range(todo.size):
             p = int(pos[k])
             c = int(chk[k])
             n = int(probes[k])
             while data[p] != c:
+                if n >= MAX_PROBES:
+                    p = int(home[todo[k]])
+                    self.shared += 1
+                    break
                 if data[p] == -1:
                     data[p] = c
                     self.stored += 1
@@ -126,13 +133,11 @@ class CollisionTable:
                     break
                 p = (p + int(step[k])) & self.mask
                 n += 1
-                if n > self.size:
-                    raise MemoryError("tile coding memory is full; raise --memory-size")
             slots[todo[k]] = p
         return slots
 
     def stats(self) -> CollisionStats:
-        return CollisionStats(self.stored, self.displaced, self.probes, self.size)
+        return CollisionStats(self.stored, self.displaced, self.probes, self.size, self.shared)
 
 
 class TileCoder:
