@@ -96,22 +96,9 @@ def _memo(cache: dict[float, SelfFocusDist], q: float) -> SelfFocusDist:
     return m
 
 
-def _prob(d: float, far: float, too_far: float) -> float:
-    """Probability of leaving a field out at noisy distance ``d`` (C++ division semantics)."""
-    den = too_far - far
-    num = d - far
-    if den == 0.0:
-        return math.inf if num > 0 else (-math.inf if num < 0 else math.nan)
-    return num / den
-
-
-def _omit(prob: float, rng: Any) -> bool:
-    """rcssserver's ``decide``: >= 1 always, <= 0 never, else a Bernoulli draw."""
-    if prob >= 1.0:
-        return True
-    if prob <= 0.0 or prob != prob:
-        return False
-    return rng.random() < prob
+def _omit(noisy: float, far: float, too_far: float, rng: Any) -> bool:
+    """rcssserver's ``decide((noisy - far) / (too_far - far))``: leave the field out?"""
+    return noisy > far and (noisy >= too_far or rng.random() < (noisy - far) / (too_far - far))
 
 
 def _chg(ovx: float, ovy: float, dx: float, dy: float, d: float, noisy: float,
@@ -237,6 +224,7 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
     memo = o.land_memo._cache if o.self_focus and not o.gauss else None
     lq = o.land_q
     body, head = o.body, o.head
+    wrap = not (-PI <= body <= PI and -PI <= head <= PI)
     rnd = o.rnd
     ffar, ftoo = o.flag_far, o.flag_too
     mvx, mvy = 0.0 - o.vx, 0.0 - o.vy
@@ -268,20 +256,19 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
         d = _sqrt(d2)
         if d >= vmax and d2 > near2:
             continue
-        a = (_atan2(dy, dx) if (dx != 0.0 or dy != 0.0) else 0.0) - body
-        if a > TWO_PI or a < -TWO_PI:
-            a = _fmod(a, TWO_PI)
-        if a < -PI:
-            a += TWO_PI
-        elif a > PI:
-            a -= TWO_PI
-        a -= head
-        if a > TWO_PI or a < -TWO_PI:
-            a = _fmod(a, TWO_PI)
-        if a < -PI:
-            a += TWO_PI
-        elif a > PI:
-            a -= TWO_PI
+        if wrap:
+            a = _rel_dir(o, dx, dy)
+        else:  # the same without the fmod branches, which cannot trigger here
+            a = _atan2(dy, dx) - body  # dx = dy = +0.0 gives 0, as PVector::th()
+            if a < -PI:
+                a += TWO_PI
+            elif a > PI:
+                a -= TWO_PI
+            a -= head
+            if a < -PI:
+                a += TWO_PI
+            elif a > PI:
+                a -= TWO_PI
         seen = -half < a < half and d < vmax
         if not seen and d > near:
             continue
@@ -293,7 +280,7 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
         noisy, ntext = hit if hit is not None else o.dist(fx, fy, d, True, rng)
         if not seen:
             out.append(" (" + close + " " + ntext + " " + dtext + ")")
-        elif noisy < ffar or (noisy < ftoo and rng.random() >= (noisy - ffar) / (ftoo - ffar)):
+        elif noisy <= ffar or not _omit(noisy, ffar, ftoo, rng):
             out.append(" (" + name + " " + ntext + " " + dtext
                        + _chg(mvx, mvy, dx, dy, d, noisy, o.gauss) + ")")
         else:
@@ -315,7 +302,7 @@ def _ball(o: _Observer, ball: Any, out: list[str], rng: Any) -> None:
     noisy, ntext = o.dist(ball.x, ball.y, d, False, rng)
     if not seen:
         out.append(" (%s %s %s)" % (names.ball_close, ntext, itext(o.deg(ang))))
-    elif _omit(_prob(noisy, o.ball_far, o.ball_too), rng):
+    elif _omit(noisy, o.ball_far, o.ball_too, rng):
         out.append(" (%s %s %s)" % (names.ball, ntext, itext(o.deg(ang))))
     else:
         out.append(" (%s %s %s%s)" % (names.ball, ntext, itext(o.deg(ang)),
@@ -375,12 +362,12 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
             else:
                 out.append(" (%s %s)" % (names.player_close, dtext))
             continue
-        if _omit(_prob(noisy, o.team_far, o.team_too), rng):
+        if _omit(noisy, o.team_far, o.team_too, rng):
             out.append(" (%s %s %s)" % (names.too_far, ntext, dtext) if o.high
                        else " (%s %s)" % (names.too_far, dtext))
             continue
         team = _team_name(o, sp, q)
-        if _omit(_prob(noisy, o.unum_far, o.unum_too), rng):
+        if _omit(noisy, o.unum_far, o.unum_too, rng):
             name = names.far_fmt % team
             if not o.high:
                 out.append(" (%s %s)" % (name, dtext))
