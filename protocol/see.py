@@ -9,6 +9,9 @@ S-expression into JSON with C-level byte operations only (one ``bytes.translate`
 recognise (other white space, unusual atoms, malformed input) goes through the exact parser
 :func:`protocol.sexp.parse`, which also reports the error offset; both paths give equal results.
 
+Numbers are ints or floats as printed; the fast path reads ``-0`` as 0 (``exact=True`` keeps
+the sign, for byte-exact re-encoding).
+
 Objects keep their wire name in ``key``: the name's atoms joined by ``,`` with the quotes of
 team names written as ``'`` (``"f,c,t"``, ``"p,'Keepers',2,goalie"``, ``"B"``).  Properties
 decode it (``kind``, ``team``, ``unum``, ``goalie``, ``close``) and the values
@@ -32,7 +35,7 @@ from protocol.sexp import ProtocolError, Quoted, fmt_num, parse
 __all__ = ["See", "SeenObject", "parse_see", "format_see", "landmark_name", "player_name", "close_name",
            "ball_name", "GlobalObject", "SeeGlobal", "parse_see_global"]
 
-_Num = float | str | None
+_Num = int | float | str | None
 
 
 class SeenObject(msgspec.Struct, array_like=True, gc=False):
@@ -157,14 +160,10 @@ class SeenObject(msgspec.Struct, array_like=True, gc=False):
 
     def wire(self) -> str:
         """``((NAME) V ...)`` as rcssserver prints it."""
-        parts = ["((", self.name, ")"]
-        for v in (self.v0, self.v1, self.v2, self.v3, self.v4, self.v5, self.v6, self.v7):
-            if v is None:
-                break
-            parts.append(" ")
-            parts.append(v if isinstance(v, str) else fmt_num(v))
-        parts.append(")")
-        return "".join(parts)
+        vals = [v if v.__class__ is str else str(v) if v.__class__ is int else "%g" % v
+                for v in (self.v0, self.v1, self.v2, self.v3, self.v4, self.v5, self.v6, self.v7)
+                if v is not None]
+        return "((%s) %s)" % (self.key.replace(",", " ").replace("'", '"'), " ".join(vals))
 
 
 class GlobalObject(SeenObject, array_like=True, gc=False):
@@ -293,32 +292,33 @@ def _fast(data: bytes, head: bytes, decode, tail: bytes):
             and data[end - 2:end] == b"))"):
         return None
     body = (data[sp + 3:end - 2].translate(_TO_JSON)
-            .replace(b'",((', b'],["').replace(b",t]", b',"t"]').replace(b",k]", b',"k"]')
-            .replace(b"-0,", b"-0.0,").replace(b"-0]", b"-0.0]"))
+            .replace(b'",((', b'],["').replace(b",t]", b',"t"]').replace(b",k]", b',"k"]'))
     if body[-2:] in (b",t", b",k"):
         body = body[:-1] + b'"' + body[-1:] + b'"'
-    elif body[-3:] == b",-0":
-        body += b".0"
     try:
         return decode(b"[" + data[start:sp] + b',[["' + body + b"]]" + tail)
     except (msgspec.DecodeError, msgspec.ValidationError):
         return None
 
 
-def parse_see(data: bytes) -> See:
-    """Parse a see message into a :class:`See`; :class:`ProtocolError` if it is not one."""
-    return _fast(data, b"(see ", _DECODE_SEE, b"]") or _parse_see_exact(data)
+def parse_see(data: bytes, exact: bool = False) -> See:
+    """Parse a see message into a :class:`See`; :class:`ProtocolError` if it is not one.
+
+    ``exact`` skips the fast path, keeping the sign of ``-0`` values (the fast path reads them
+    as 0), for tools that must re-encode byte for byte.
+    """
+    return (not exact and _fast(data, b"(see ", _DECODE_SEE, b"]")) or _parse_exact(data, See, False)
 
 
-def parse_see_global(data: bytes) -> SeeGlobal:
+def parse_see_global(data: bytes, exact: bool = False) -> SeeGlobal:
     """Parse a coach's ``(see_global ...)`` or ``(ok look ...)``; :class:`ProtocolError` if neither."""
-    if data.startswith(b"(ok look "):
-        return _fast(data, b"(ok look ", _DECODE_GLOBAL, b",true]") or _parse_exact(data, SeeGlobal, True)
-    return _fast(data, b"(see_global ", _DECODE_GLOBAL, b"]") or _parse_exact(data, SeeGlobal, False)
-
-
-def _parse_see_exact(data: bytes) -> See:
-    return _parse_exact(data, See, False)
+    look = data.startswith(b"(ok look ")
+    if not exact:
+        fast = (_fast(data, b"(ok look ", _DECODE_GLOBAL, b",true]") if look
+                else _fast(data, b"(see_global ", _DECODE_GLOBAL, b"]"))
+        if fast is not None:
+            return fast
+    return _parse_exact(data, SeeGlobal, look)
 
 
 def _parse_exact(data: bytes, cls, look: bool):
@@ -351,6 +351,5 @@ def _parse_exact(data: bytes, cls, look: bool):
                 raise ProtocolError("nested see object name", 0)
             parts.append(f"'{atom}'" if isinstance(atom, Quoted) else
                          atom if isinstance(atom, str) else fmt_num(atom))
-        objects.append(obj_cls(",".join(parts), *[float(v) if not isinstance(v, str) else v
-                                                  for v in values]))
+        objects.append(obj_cls(",".join(parts), *values))
     return See(e[1], objects) if cls is See else SeeGlobal(e[1], objects, look)

@@ -52,9 +52,10 @@ import pytest  # noqa: E402
 
 from protocol.messages import Hear, parse_server_message  # noqa: E402
 from protocol.params import PlayerParam, PlayerType, ServerParam  # noqa: E402
-from protocol.see import See, SeeGlobal, _parse_exact, parse_see  # noqa: E402
+from protocol.see import See, SeeGlobal, _parse_exact, parse_see, parse_see_global  # noqa: E402
 from protocol.sense_body import SenseBody, format_sense_body, parse_sense_body  # noqa: E402
 from protocol.sexp import encode, parse  # noqa: E402
+from tests.test_protocol_see import unsigned_zero  # noqa: E402
 
 _TEXT = [f for f in capture_files()]
 
@@ -93,7 +94,11 @@ def test_every_server_message_has_its_typed_form() -> None:
         msg = parse_server_message(line.message)
         name = type(msg).__name__
         kinds[name] = kinds.get(name, 0) + 1
-        if isinstance(msg, (See, SeeGlobal, Hear)) or hasattr(msg, "text"):
+        if isinstance(msg, (See, SeeGlobal)):
+            exact = (parse_see if isinstance(msg, See) else parse_see_global)(line.message, exact=True)
+            assert exact.format(nul=False) == line.message, line
+            assert msg.format(nul=False) == unsigned_zero(line.message), line
+        elif isinstance(msg, Hear) or hasattr(msg, "text"):
             assert msg.format(nul=False) == line.message, line
         if isinstance(msg, SenseBody):
             for v in range(1, 20):

@@ -1,0 +1,114 @@
+"""Protocol benchmark: typed see / sense_body parsing and see formatting, against a naive reference.
+
+Run: .venv/bin/python bench/bench_protocol.py   (about 10 s)
+
+The messages come from the real rcssserver 19 captures in /work/shared/conformance: the largest
+captured see (a v15 player before kick-off), and a ~1.5 KB see assembled from captured objects
+(every flag of that see, the ball and 22 captured player entries: what a player sees of a full
+game).  The naive reference is a plain regular-expression tokenizer building nested lists,
+measured in the same run.  Figures are the best of several repeats (machine shared: see the
+load average printed first).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import sys
+import timeit
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from protocol.see import parse_see  # noqa: E402
+from protocol.sense_body import format_sense_body, parse_sense_body  # noqa: E402
+from protocol.sexp import parse  # noqa: E402
+
+CONF = Path("/work/shared/conformance")
+
+
+def captured(prefix: bytes) -> list[bytes]:
+    out = []
+    for path in sorted(CONF.glob("*.txt")):
+        for line in path.read_text(encoding="latin-1").splitlines():
+            parts = line.split(" ", 3)
+            if len(parts) == 4 and parts[1] == "<":
+                msg = parts[3]
+                head, _, tail = msg.partition(" ")
+                if head.endswith(":") and not head.startswith("("):
+                    msg = tail
+                if msg.startswith(prefix.decode()):
+                    out.append(msg.encode("latin-1") + b"\0")
+    return out
+
+
+_TOKEN = re.compile(rb'\(|\)|"[^"]*"|[^\s()"]+')
+
+
+def naive_parse(data: bytes) -> list:
+    """Reference: regex tokens -> nested lists, numbers converted with int()/float()."""
+    stack: list[list] = [[]]
+    for tok in _TOKEN.findall(data.rstrip(b"\0")):
+        if tok == b"(":
+            stack.append([])
+        elif tok == b")":
+            done = stack.pop()
+            stack[-1].append(done)
+        else:
+            try:
+                stack[-1].append(int(tok))
+            except ValueError:
+                try:
+                    stack[-1].append(float(tok))
+                except ValueError:
+                    stack[-1].append(tok.decode("latin-1"))
+    return stack[0]
+
+
+def best_us(fn, arg, number: int) -> float:
+    return min(timeit.repeat(lambda: fn(arg), number=number, repeat=7)) / number * 1e6
+
+
+def main() -> None:
+    print(f"load average: {os.getloadavg()[0]:.2f} (2 cores shared; figures are provisional)")
+    sees = captured(b"(see ")
+    largest = max(sees, key=len)
+    flags = re.findall(rb"\(\([fg][^()]*\)[^()]*\)", largest)
+    ball = next(m for s in sees for m in re.findall(rb"\(\(b\)[^()]*\)", s))
+    players = sorted({m for s in sees for m in re.findall(rb'\(\(p "[^"]*" \d+[^)]*\)[^()]*\)', s)})
+    objects = flags + [ball]
+    full = b""
+    for p in players:  # add captured player entries until the message is ~1.5 KB
+        objects.append(p)
+        full = b"(see 0 " + b" ".join(objects + [b"((l r) 62.8 90)"]) + b")\0"
+        if len(full) >= 1500:
+            break
+    sense = max(captured(b"(sense_body "), key=len)
+
+    rows = []
+    for label, msg in ((f"see {len(largest) - 1} B (largest captured)", largest),
+                       (f"see {len(full) - 1} B (captured objects)", full)):
+        n_obj = len(parse_see(msg).objects)
+        typed = best_us(parse_see, msg, 3000)
+        exact = best_us(parse, msg, 300)
+        naive = best_us(naive_parse, msg, 1000)
+        rows.append((f"parse {label}, {n_obj} objects -> typed", typed, naive))
+        rows.append((f"  exact sexp.parse of the same (generic lists)", exact, naive))
+    see = parse_see(full)
+    rows.append((f"format see {len(full) - 1} B from typed objects", best_us(lambda s: s.format(), see, 3000), None))
+    sb = parse_sense_body(sense)
+    rows.append((f"parse sense_body {len(sense) - 1} B -> typed", best_us(parse_sense_body, sense, 5000),
+                 best_us(naive_parse, sense, 3000)))
+    rows.append(("format sense_body (v15 layout)", best_us(lambda b: format_sense_body(b, 15), sb, 5000), None))
+
+    print(f"{'operation':62} {'us/msg':>8} {'naive us':>9} {'speed-up':>8}")
+    for label, us, ref in rows:
+        extra = f"{ref:9.1f} {ref / us:7.1f}x" if ref else ""
+        print(f"{label:62} {us:8.1f} {extra}")
+    target = rows[2][1]
+    print(f"target: parse a ~1.5 KB see <= 15 us and >= 3x the naive reference: "
+          f"{target:.1f} us, {rows[2][2] / target:.1f}x -> {'MET' if target <= 15 and rows[2][2] / target >= 3 else 'NOT MET'}")
+
+
+if __name__ == "__main__":
+    main()
