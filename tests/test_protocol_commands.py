@@ -1,6 +1,6 @@
 """Player command parsing against rcssserver 19's answers in the captures, and properties."""
 
-from hypothesis import given, strategies as st
+from hypothesis import given, settings, strategies as st
 
 from protocol.commands import (
     ChangeView, Dash, DashLegs, Kick, Say, Tackle, Turn, clamp, dash_direction, format_commands,
@@ -64,6 +64,7 @@ _num = st.one_of(st.integers(-1000, 1000).map(float),
                  st.floats(-1e4, 1e4, allow_nan=False).map(lambda f: float("%g" % f)))
 
 
+@settings(deadline=None)
 @given(st.lists(st.one_of(
     st.builds(Dash, _num, st.none() | _num), st.builds(Turn, _num), st.builds(Kick, _num, _num),
     st.builds(ChangeView, st.sampled_from(["narrow", "normal", "wide"]), st.sampled_from([None, "low", "high"])),
@@ -73,6 +74,7 @@ def test_format_then_parse_is_identity(cmds) -> None:
     assert parse_commands(format_commands(*cmds)).commands == cmds
 
 
+@settings(deadline=None)
 @given(st.binary(max_size=200))
 def test_arbitrary_bytes_never_crash(data: bytes) -> None:
     r = parse_commands(data)

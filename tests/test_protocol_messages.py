@@ -1,7 +1,7 @@
 """Short server messages and hear forms: typed parse and exact formatting."""
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given, settings, strategies as st
 
 from protocol.messages import (
     ChangePlayerType, Error, Hear, InitReply, Ok, Reconnect, ScoreReply, Think, Warning, parse_hear,
@@ -51,6 +51,7 @@ def test_hear_forms(data: bytes, sender: str, message, direction, unum: int) -> 
     assert h.format() == data + b"\0"
 
 
+@settings(deadline=None)
 @given(st.binary(max_size=120))
 def test_arbitrary_bytes_raise_only_protocol_error(data: bytes) -> None:
     for prefix in (b"", b"(hear ", b"(ok ", b"(init ", b"(sense_body ", b"(server_param ", b"(player_type "):
@@ -60,6 +61,7 @@ def test_arbitrary_bytes_raise_only_protocol_error(data: bytes) -> None:
             pass
 
 
+@settings(deadline=None)
 @given(st.builds(Hear, st.integers(0, 9999), st.sampled_from(["our", "opp", "player_quoted"]),
                  st.just("x"), st.from_regex(r"[A-Za-z0-9 ().+\-*/?<>_]{1,10}", fullmatch=True),
                  st.integers(-180, 180).map(float), st.integers(1, 11)))

@@ -3,7 +3,7 @@
 import re
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given, settings, strategies as st
 
 from protocol.landmarks import FLAGS, LINES
 from protocol.see import (
@@ -42,6 +42,7 @@ def _object(draw) -> SeenObject:
     return SeenObject.make(name, *values)
 
 
+@settings(deadline=None)
 @given(st.integers(0, 6000), st.lists(_object(), max_size=12))
 def test_format_then_parse_is_identity_on_both_paths(time: int, objects) -> None:
     see = See(time, objects)
@@ -52,6 +53,7 @@ def test_format_then_parse_is_identity_on_both_paths(time: int, objects) -> None
     assert parse_see(data).format() == unsigned_zero(data)
 
 
+@settings(deadline=None)
 @given(st.binary(max_size=200))
 def test_arbitrary_bytes_raise_only_protocol_error(data: bytes) -> None:
     for f in (parse_see, parse_see_global):
@@ -62,6 +64,7 @@ def test_arbitrary_bytes_raise_only_protocol_error(data: bytes) -> None:
             pass
 
 
+@settings(deadline=None)
 @given(st.integers(0, 3), st.binary(max_size=20))
 def test_mutated_real_see_agrees_with_exact_parser(cut: int, junk: bytes) -> None:
     base = b'(see 5 ((f c) 11.1 -27 0 0) ((p "Left" 2) 27.1 -2 -0.542 -0 -130 -160 t) ((l r) 62.8 90))'

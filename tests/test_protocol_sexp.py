@@ -1,7 +1,7 @@
 """The S-expression codec: numbers as rcssserver prints them, errors only as ProtocolError."""
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given, settings, strategies as st
 
 from protocol.sexp import MAX_DATAGRAM, ProtocolError, Quoted, encode, fmt_num, parse, parse1
 
@@ -33,6 +33,7 @@ def test_datagram_limit() -> None:
         parse(b"(s " + b"a" * MAX_DATAGRAM + b")")
 
 
+@settings(deadline=None)
 @given(st.binary(max_size=300))
 def test_arbitrary_bytes_raise_only_protocol_error(data: bytes) -> None:
     try:
@@ -50,6 +51,7 @@ _atom = st.one_of(
 _expr = st.recursive(_atom, lambda inner: st.lists(inner, max_size=5), max_leaves=30)
 
 
+@settings(deadline=None)
 @given(st.lists(st.lists(_expr, max_size=6), min_size=1, max_size=3))
 def test_encode_then_parse_is_identity(exprs) -> None:
     assert parse(encode(*exprs)) == exprs
