@@ -43,6 +43,7 @@ _INT_TEXT = INT_TEXT
 from server.see_timing import view_angle
 
 _sqrt = math.sqrt
+_copysign = math.copysign
 _atan2 = math.atan2
 _log = math.log
 _exp = math.exp
@@ -101,21 +102,52 @@ def _omit(noisy: float, far: float, too_far: float, rng: Any) -> bool:
     return noisy > far and (noisy >= too_far or rng.random() < (noisy - far) / (too_far - far))
 
 
+_DIR_CHG_TEXT: dict[int, str] = {}
+_DIST_CHG_TEXT: dict[tuple[float, int], str] = {}
+_TEXT_CACHE_MAX = 1 << 16
+
+
 def _chg(ovx: float, ovy: float, dx: float, dy: float, d: float, noisy: float,
          gaussian: bool) -> str:
-    """`` DIST_CHG DIR_CHG`` of an object with velocity relative to the observer (ovx, ovy)."""
+    """`` DIST_CHG DIR_CHG`` of an object with velocity relative to the observer (ovx, ovy).
+
+    ``DIR_CHG = Quantize(deg(tangential / d), 0.1)`` (exact 0 stays ``0``) and
+    ``DIST_CHG = noisy * Quantize(radial / d, 0.02)``; the texts are memoised by the integer
+    steps, keeping rcssserver's ``-0``.
+    """
     if d == 0.0:
         return " 0 0"
     ex = dx / d
     ey = dy / d
     dist_chg = ovx * ex + ovy * ey
     dir_chg = (ovy * ex - ovx * ey) / d * RAD2DEG
-    dir_chg = 0.0 if dir_chg == 0.0 else quantize(dir_chg, 0.1)
     if gaussian:
-        dist_chg = quantize(dist_chg * (noisy / d), 0.01)
+        dir_chg = 0.0 if dir_chg == 0.0 else quantize(dir_chg, 0.1)
+        return " %g %g" % (quantize(dist_chg * (noisy / d), 0.01), dir_chg)
+    if dir_chg == 0.0:
+        dir_text = "0"
     else:
-        dist_chg = noisy * quantize(dist_chg / d, 0.02)
-    return " %g %g" % (dist_chg, dir_chg)
+        k = round(dir_chg / 0.1)
+        if k:
+            dir_text = _DIR_CHG_TEXT.get(k)
+            if dir_text is None:
+                if len(_DIR_CHG_TEXT) > _TEXT_CACHE_MAX:
+                    _DIR_CHG_TEXT.clear()
+                dir_text = _DIR_CHG_TEXT[k] = "%g" % (k * 0.1)
+        else:
+            dir_text = "-0" if dir_chg < 0.0 else "0"
+    ratio = dist_chg / d
+    k = round(ratio / 0.02)
+    if k:
+        key = (noisy, k)
+        dist_text = _DIST_CHG_TEXT.get(key)
+        if dist_text is None:
+            if len(_DIST_CHG_TEXT) > _TEXT_CACHE_MAX:
+                _DIST_CHG_TEXT.clear()
+            dist_text = _DIST_CHG_TEXT[key] = "%g" % (noisy * (k * 0.02))
+    else:
+        dist_text = "%g" % (noisy * _copysign(0.0, ratio))
+    return " " + dist_text + " " + dir_text
 
 
 class _Observer:
@@ -274,17 +306,17 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
             continue
         dtext = _INT_TEXT[(int(round(a * RAD2DEG)) if rnd else int(a * RAD2DEG)) + 360]
         if not high:
-            out.append(" (" + (name if seen else close) + " " + dtext + ")")
+            out.append(" (%s %s)" % (name if seen else close, dtext))
             continue
         hit = memo.get(round(_log(d + EPS) / lq)) if memo is not None else None
         noisy, ntext = hit if hit is not None else o.dist(fx, fy, d, True, rng)
         if not seen:
-            out.append(" (" + close + " " + ntext + " " + dtext + ")")
+            out.append(" (%s %s %s)" % (close, ntext, dtext))
         elif noisy <= ffar or not _omit(noisy, ffar, ftoo, rng):
-            out.append(" (" + name + " " + ntext + " " + dtext
-                       + _chg(mvx, mvy, dx, dy, d, noisy, o.gauss) + ")")
+            out.append(" (%s %s %s%s)" % (name, ntext, dtext,
+                                         _chg(mvx, mvy, dx, dy, d, noisy, o.gauss)))
         else:
-            out.append(" (" + name + " " + ntext + " " + dtext + ")")
+            out.append(" (%s %s %s)" % (name, ntext, dtext))
 
 
 def _ball(o: _Observer, ball: Any, out: list[str], rng: Any) -> None:

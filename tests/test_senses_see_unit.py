@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import random
 
 import pytest
 
@@ -229,3 +230,20 @@ def test_timer_schedule_matches_rcssserver():
     assert first_schedule(sp)[0] == (10, "synch_see")
     sp.synch_mode = False
     assert all("think" not in [ev for _t, ev in seg] for seg in cycle_schedule(sp))
+
+
+def test_memoised_change_texts_equal_the_formula():
+    from server.see import _chg
+    rng = random.Random(5)
+    for _ in range(3000):
+        ovx, ovy = rng.uniform(-2, 2), rng.uniform(-2, 2)
+        if rng.random() < 0.2:
+            ovx = rng.choice([0.0, -0.0])
+        dx, dy = rng.uniform(-50, 50), rng.uniform(-50, 50)
+        d = math.sqrt(dx * dx + dy * dy)
+        noisy = noisy_dist(d, d, 0.01)
+        ex, ey = dx / d, dy / d
+        dir_chg = (ovy * ex - ovx * ey) / d * (180.0 / math.pi)
+        dir_chg = 0.0 if dir_chg == 0.0 else quantize(dir_chg, 0.1)
+        dist_chg = noisy * quantize((ovx * ex + ovy * ey) / d, 0.02)
+        assert _chg(ovx, ovy, dx, dy, d, noisy, False) == " %g %g" % (dist_chg, dir_chg)
