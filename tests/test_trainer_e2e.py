@@ -1,0 +1,169 @@
+"""The trainer and monitor ports of ``python -m server`` over raw UDP (127.0.0.1, free ports)."""
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from protocol.sexp import parse1
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def free_ports(n):
+    socks = []
+    for _ in range(n):
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.bind(("127.0.0.1", 0))
+        socks.append(s)
+    ports = [s.getsockname()[1] for s in socks]
+    for s in socks:
+        s.close()
+    return ports
+
+
+class Client:
+    def __init__(self, port):
+        self.s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.s.bind(("127.0.0.1", 0))
+        self.init_port = ("127.0.0.1", port)
+        self.peer = None
+
+    def send_init(self, text):
+        self.s.sendto(text.encode() + b"\0", self.init_port)
+
+    def send(self, text):
+        self.s.sendto(text.encode() + b"\0", self.peer)
+
+    def recv(self, timeout=3.0):
+        self.s.settimeout(timeout)
+        data, addr = self.s.recvfrom(65536)
+        return data.rstrip(b"\0").decode("latin-1"), addr
+
+    def wait_for(self, prefix, timeout=5.0):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            try:
+                text, addr = self.recv(max(0.05, end - time.monotonic()))
+            except socket.timeout:
+                break
+            if text.startswith(prefix):
+                return text, addr
+        raise AssertionError(f"no {prefix!r} within {timeout}s")
+
+    def close(self):
+        self.s.close()
+
+
+@pytest.fixture
+def server(tmp_path):
+    port, cport, oport = free_ports(3)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "server", f"server::port={port}", f"server::coach_port={cport}",
+         f"server::olcoach_port={oport}", "server::coach=1", "server::game_logging=0",
+         "server::text_logging=0", "server::keepaway_logging=0"],
+        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        time.sleep(0.3)
+        yield port, cport, oport
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGTERM)
+            try:
+                proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+
+
+def connect_trainer(cport, timeout=10.0):
+    t = Client(cport)
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        t.send_init("(init (version 15))")
+        try:
+            text, addr = t.recv(0.3)
+        except socket.timeout:
+            continue
+        assert text == "(init ok)"
+        t.peer = addr
+        return t
+    raise AssertionError("no trainer init reply")
+
+
+def test_trainer_and_monitor_over_udp(server):
+    port, cport, _ = server
+    t = connect_trainer(cport)
+    mon = Client(port)
+    p = Client(port)
+    try:
+        assert t.peer[1] != cport  # replies come from a new per-client socket
+        t.wait_for("(player_type (id 17)")
+        # a player so that see_global lists someone
+        p.send_init("(init Keepers (version 15))")
+        text, p.peer = p.wait_for("(init l 1 ")
+        t.send("(eye on)")
+        t.wait_for("(ok eye on)")
+        text, _ = t.wait_for("(see_global ")
+        assert '((p "Keepers" 1) -3 -37 0 0 0 0)' in text
+        t.send("(move (ball) 12.5 -7.25)")
+        t.wait_for("(ok move)")
+        t.send("(look)")
+        text, _ = t.wait_for("(ok look ")
+        assert "((b) 12.5 -7.25 0 0)" in text
+        t.send("(change_mode nonsense)")
+        t.wait_for("(error illegal_mode)")
+        t.send("(foo)")
+        t.wait_for("(error unknown_command)")
+        # a second trainer is refused from the trainer port
+        t2 = Client(cport)
+        t2.send_init("(init (version 15))")
+        text, addr = t2.recv()
+        assert (text, addr[1]) == ("(error already_have_offline_coach)", cport)
+        t2.close()
+        # a raw UDP monitor sees the ball where the trainer put it
+        mon.send_init("(dispinit version 5)")
+        text, mon.peer = mon.wait_for("(server_param ")
+        text, _ = mon.wait_for("(show ")
+        show = parse1(text.encode())
+        assert show[2] == ["pm", 1]
+        assert show[4] == [["b"], 12.5, -7.25, 0, 0]
+        assert show[5][0] == ["l", 1] and show[5][2] == "0x1"
+        mon.send("(dispfoo)")
+        mon.wait_for('(msg ')
+    finally:
+        for c in (t, mon, p):
+            c.close()
+
+
+def test_trainer_refused_without_coach_mode(tmp_path):
+    port, cport, oport = free_ports(3)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "server", f"server::port={port}", f"server::coach_port={cport}",
+         f"server::olcoach_port={oport}", "server::game_logging=0", "server::text_logging=0"],
+        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t = Client(cport)
+    try:
+        end = time.monotonic() + 10
+        while time.monotonic() < end:
+            t.send_init("(init (version 15))")
+            try:
+                text, addr = t.recv(0.3)
+                break
+            except socket.timeout:
+                continue
+        assert text == "(error connected_offline_coach_without_coach_mode)"
+        assert proc.poll() is None  # bad input never kills the server
+    finally:
+        t.close()
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
