@@ -24,15 +24,12 @@ from typing import Any
 from protocol.params import MONITOR_VERSION, PlayerParam, ServerParam, generate_player_types
 
 from . import commands, hear, monitor, physics, roster, see, see_timing, trainer
+from .fullstate import fullstate_message
 from .body import sense_body_message
 from .network import Endpoint, Session, clip, open_session_socket, open_wellknown
 from .referees import standard_referees
 from .world import World
 
-try:  # the SENSES engineer's fullstate sensor; absent in early checkouts
-    from .fullstate import fullstate_message
-except ImportError:  # pragma: no cover
-    fullstate_message = None
 
 THINK = b"(think)\0"
 ONLY_INIT = b"(error only_init_allowed_on_init_port)\0"
@@ -122,8 +119,8 @@ class Server:
     # ------------------------------------------------------------------ well-known ports
 
     def _new_session(self, kind: str, obj: Any, addr, version: float) -> Session:
-        s = Session(kind, obj, addr, version)
-        open_session_socket(self.loop, self.host, s, self._on_session, self._on_session_error)
+        s = Session(kind, obj, addr, version, self._on_session, self._on_session_error)
+        open_session_socket(self.loop, self.host, s)
         self.by_addr[(self._port_key(kind), addr)] = s
         return s
 
@@ -205,9 +202,9 @@ class Server:
 
     @staticmethod
     def _send_wellknown(ep: Endpoint | None, replies: list[bytes], addr) -> None:
-        if ep is not None and ep.transport is not None:
+        if ep is not None:
             for r in replies:
-                ep.transport.sendto(r, addr)
+                ep.sendto(r, addr)
 
     def _on_trainer_port(self, data: bytes, addr) -> None:
         try:
@@ -388,16 +385,18 @@ class Server:
         physics.end_step(world)
         self._flush_referee()
         ps = self.player_sessions
-        fs_l = world.sp.fullstate_l and fullstate_message is not None
-        fs_r = world.sp.fullstate_r and fullstate_message is not None
+        fs_l = world.sp.fullstate_l
+        fs_r = world.sp.fullstate_r
         for s in ps:
             if s is None:
                 continue
             p = s.obj
             if p.enabled:
                 s.send(sense_body_message(world, p))
-                if (fs_l if p.side == "l" else fs_r):
-                    s.send(fullstate_message(world, p))
+                if fs_l if p.side == "l" else fs_r:
+                    fs = fullstate_message(world, p)
+                    if fs:
+                        s.send(fs)
         for p in world.players:
             p.collided = 0
         self._deliver_hear()

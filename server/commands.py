@@ -17,15 +17,27 @@ from .world import Player, World
 
 ILLEGAL = b"(error illegal_command_form)\0"
 NOT_NULL = b"(warning message_not_null_terminated)\0"
+DONE = b"(done)\0"
+_CACHE: dict[bytes, pc.ParsedCommands] = {}
+"""Parsed datagrams by content (agents repeat the same commands; parse results are immutable)."""
+_CACHE_SIZE = 4096
 
 
 def execute(world: World, p: Player, data: bytes) -> list[bytes]:
     """Run one datagram of player commands; return the replies."""
+    if data == DONE:
+        p.done = True
+        return []
     replies: list[bytes] = []
     n = len(data)
     if (n == 0 or data[-1] != 0 or n >= 8192) and p.version >= 8.0:
         replies.append(NOT_NULL)
-    parsed = pc.parse_commands(data)
+    parsed = _CACHE.get(data)
+    if parsed is None:
+        parsed = pc.parse_commands(data)
+        if len(_CACHE) >= _CACHE_SIZE:
+            _CACHE.clear()
+        _CACHE[data] = parsed
     for cmd in parsed.commands:
         if not p.enabled:
             break

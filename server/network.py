@@ -28,70 +28,76 @@ from protocol.sexp import MAX_DATAGRAM
 
 
 class Endpoint(asyncio.DatagramProtocol):
-    """A datagram endpoint forwarding to ``on_datagram(data, addr)`` / ``on_error(exc)``."""
+    """A well-known port: forwards ``(data, addr)`` to its handler."""
 
-    __slots__ = ("transport", "on_datagram", "on_error", "_out")
-
-    def __init__(self, on_datagram: Callable[[bytes, Any], None],
-                 on_error: Callable[[Exception], None] | None = None) -> None:
+    def __init__(self, on_datagram: Callable[[bytes, Any], None]) -> None:
         self.transport: asyncio.DatagramTransport | None = None
         self.on_datagram = on_datagram
-        self.on_error = on_error
-        self._out: list[bytes] = []
 
     def connection_made(self, transport) -> None:  # type: ignore[override]
         self.transport = transport
-        for data in self._out:
-            transport.sendto(data)
-        self._out.clear()
 
     def datagram_received(self, data: bytes, addr) -> None:  # type: ignore[override]
         self.on_datagram(data, addr)
 
-    def error_received(self, exc: Exception) -> None:  # type: ignore[override]
-        if self.on_error is not None:
-            self.on_error(exc)
-
-    def send(self, data: bytes) -> None:
-        """Send on a connected endpoint (queued until the transport exists)."""
-        t = self.transport
-        if t is None:
-            self._out.append(data)
-        elif not t.is_closing():
-            t.sendto(data)
+    def sendto(self, data: bytes, addr) -> None:
+        if self.transport is not None:
+            self.transport.sendto(data, addr)
 
     def close(self) -> None:
         if self.transport is not None:
             self.transport.close()
 
 
-class Session:
-    """One accepted client (player, monitor, trainer or online coach) and its own socket.
+def _drop(_data: bytes) -> None:
+    """``Session.send`` of a closed session."""
+
+
+class Session(asyncio.DatagramProtocol):
+    """One accepted client (player, monitor, trainer or online coach) on its own socket.
 
     ``kind`` is 'player', 'monitor', 'trainer' or 'coach'; ``obj`` is the world Player or the
     Monitor / Trainer / OnlineCoach object; ``addr`` the client's address; ``pending`` holds
-    datagrams buffered for the next step in synchronous mode.
+    datagrams buffered for the next step in synchronous mode.  ``send(data)`` is the socket's
+    own ``sendto`` once it is open (replies queued before that are flushed in order).
     """
 
-    __slots__ = ("kind", "obj", "addr", "endpoint", "pending", "version", "closed")
-
-    def __init__(self, kind: str, obj: Any, addr, version: float) -> None:
+    def __init__(self, kind: str, obj: Any, addr, version: float,
+                 on_datagram: Callable[["Session", bytes], None],
+                 on_error: Callable[["Session", Exception], None]) -> None:
         self.kind = kind
         self.obj = obj
         self.addr = addr
         self.version = version
-        self.endpoint: Endpoint | None = None
         self.pending: list[bytes] = []
         self.closed = False
+        self.transport: asyncio.DatagramTransport | None = None
+        self._queue: list[bytes] = []
+        self.send: Callable[[bytes], None] = self._queue.append
+        self._on_datagram = on_datagram
+        self._on_error = on_error
 
-    def send(self, data: bytes) -> None:
-        if self.endpoint is not None and not self.closed:
-            self.endpoint.send(data)
+    def connection_made(self, transport) -> None:  # type: ignore[override]
+        self.transport = transport
+        if self.closed:
+            transport.close()
+            return
+        for data in self._queue:
+            transport.sendto(data)
+        self._queue.clear()
+        self.send = transport.sendto
+
+    def datagram_received(self, data: bytes, addr) -> None:  # type: ignore[override]
+        self._on_datagram(self, data)
+
+    def error_received(self, exc: Exception) -> None:  # type: ignore[override]
+        self._on_error(self, exc)
 
     def close(self) -> None:
         self.closed = True
-        if self.endpoint is not None:
-            self.endpoint.close()
+        self.send = _drop
+        if self.transport is not None:
+            self.transport.close()
 
 
 async def open_wellknown(loop: asyncio.AbstractEventLoop, host: str, port: int,
@@ -102,20 +108,14 @@ async def open_wellknown(loop: asyncio.AbstractEventLoop, host: str, port: int,
     return ep
 
 
-def open_session_socket(loop: asyncio.AbstractEventLoop, host: str, session: Session,
-                        on_datagram: Callable[[Session, bytes], None],
-                        on_error: Callable[[Session, Exception], None]) -> None:
-    """Give a session its own socket (ephemeral port, connected to the client); replies queued
-    before the endpoint is up are flushed when it is."""
+def open_session_socket(loop: asyncio.AbstractEventLoop, host: str, session: Session) -> None:
+    """Give a session its own socket (ephemeral port, connected to the client)."""
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
     sock.bind((host, 0))
     sock.connect(session.addr)
     sock.setblocking(False)
-    ep = Endpoint(lambda data, _addr: on_datagram(session, data),
-                  lambda exc: on_error(session, exc))
-    session.endpoint = ep
-    loop.create_task(loop.create_datagram_endpoint(lambda: ep, sock=sock))
+    loop.create_task(loop.create_datagram_endpoint(lambda: session, sock=sock))
 
 
 def clip(data: bytes) -> bytes:

@@ -63,14 +63,32 @@ def ball_kickable(world: World, p: Player) -> bool:
 def step(world: World) -> None:
     """Advance the world by one cycle (spec 4.2 items 1-4)."""
     sp = world.sp
-    players = world.players
+    players = [p for p in world.players if p.version]  # slots never taken hold no state
+    ban = sp.point_to_ban
+    dur = sp.point_to_duration
     for p in players:
         if p.dash_pending:
             _apply_dash(world, p)
-        _reset_command_flags(p)
-        if p.arm_timer < (1 << 30):
-            p.arm_timer += 1
-        _update_arm(p, sp)
+            p.dash_pending = 0
+            p.dash_lp = p.dash_ld = p.dash_rp = p.dash_rd = 0.0
+        # Player::resetCommandFlags
+        if p.kick_cycles >= 0:
+            p.kick_cycles -= 1
+        if p.tackle_expires > 0:
+            p.tackle_expires -= 1
+        if p.foul_expires > 0:
+            p.foul_expires -= 1
+        if p.kick_cycles <= 0 and p.tackle_expires == 0 and p.foul_expires == 0:
+            p.main_action = False
+        p.neck_done = False
+        p.done = False
+        # the arm ages
+        t = p.arm_timer
+        if t < dur:
+            t += 1
+            p.arm_timer = t
+            p.arm_movable = 0 if t >= ban else ban - t
+            p.arm_expires = dur - t if t < dur else 0
 
     mode = world.play_mode
     if mode == "before_kick_off":
@@ -106,6 +124,8 @@ def end_step(world: World) -> None:
     """Clear the per-cycle state bits after monitors and logs have seen them (spec 4.2, 6)."""
     keep0 = STATE_STAND | STATE_GOALIE | STATE_DISCARD | STATE_YELLOW_CARD | STATE_RED_CARD
     for p in world.players:
+        if not p.state:
+            continue
         keep = keep0
         if p.kick_cycles > 0:
             keep |= STATE_KICK | STATE_KICK_FAULT
@@ -119,29 +139,6 @@ def end_step(world: World) -> None:
 def _analyse(world: World) -> None:
     for ref in world.referees:
         ref.analyse(world)
-
-
-def _reset_command_flags(p: Player) -> None:
-    if p.kick_cycles >= 0:
-        p.kick_cycles -= 1
-    if p.tackle_expires > 0:
-        p.tackle_expires -= 1
-    if p.foul_expires > 0:
-        p.foul_expires -= 1
-    if p.kick_cycles <= 0 and p.tackle_expires == 0 and p.foul_expires == 0:
-        p.main_action = False
-    p.neck_done = False
-    p.done = False
-    p.dash_pending = 0
-    p.dash_lp = p.dash_ld = p.dash_rp = p.dash_rd = 0.0
-
-
-def _update_arm(p: Player, sp) -> None:
-    t = p.arm_timer
-    dur = sp.point_to_duration
-    ban = sp.point_to_ban
-    p.arm_movable = 0 if t >= ban else ban - t
-    p.arm_expires = dur - t if t < dur else 0
 
 
 def _apply_dash(world: World, p: Player) -> None:
@@ -213,9 +210,10 @@ def _leg_accel(world: World, p: Player, leg_power: float, leg_dir: float,
 
 def _move_all(world: World) -> None:
     """Move the ball and the enabled players in a random order, then resolve collisions."""
+    # rcssserver moves the objects in a shuffled order; the noise draws are independent, so a
+    # fixed order (ball, then l1..r11) gives the same distribution for less work.
     movers: list = [world.ball]
     movers.extend(p for p in world.players if p.enabled)
-    world.rng_order.shuffle(movers)
     for o in movers:
         _inc(world, o)
     collisions(world)
