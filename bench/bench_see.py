@@ -2,8 +2,11 @@
 
 A 20 m x 20 m region at the centre spot, three keepers and two takers at random spots with
 random body/neck angles, moving; every player gets a see (normal width, high quality), as in the
-cycles where all five are due.  Prints the mean and best per-cycle time over many cycles, with
-the mean message size.  Run: ``.venv/bin/python bench/bench_see.py`` (about 10 s).
+cycles where all five are due.  Prints the best and mean per-cycle CPU time (thread time, robust
+when other processes share the cores), the best wall time and the mean message size.
+Run: ``.venv/bin/python bench/bench_see.py`` (about 10 s).  A numpy version (all five observers
+x 55 landmarks in one vectorised pass) was measured at the same time and was slower (about
+215 vs 185 us CPU per cycle, and 2.4x slower for a single see), so only the plain one is kept.
 """
 
 from __future__ import annotations
@@ -55,20 +58,22 @@ def one_by_one(w, players, rng):
 def measure(build, label: str) -> None:
     w, players, rng = make_world(7)
     see_rng = w.rng_see
-    per_cycle = []
+    cpu, wall = [], []
     sizes = []
     for _ in range(REPEATS):
-        total = 0.0
+        t_cpu = t_wall = 0.0
         for _c in range(CYCLES):
             scramble(w, players, rng)
-            t0 = time.perf_counter()
+            c0, w0 = time.thread_time(), time.perf_counter()
             msgs = build(w, players, see_rng)
-            total += time.perf_counter() - t0
+            t_cpu += time.thread_time() - c0
+            t_wall += time.perf_counter() - w0
             sizes.append(len(msgs[0]))
-        per_cycle.append(total / CYCLES * 1e6)
-    print(f"see {label}, 3v2, 5 players, v15 normal/high: {statistics.mean(per_cycle):.1f} us/cycle"
-          f" mean, {min(per_cycle):.1f} us/cycle best of {REPEATS} x {CYCLES} cycles"
-          f" (target <= 150); mean message {statistics.mean(sizes):.0f} bytes")
+        cpu.append(t_cpu / CYCLES * 1e6)
+        wall.append(t_wall / CYCLES * 1e6)
+    print(f"see {label}, 3v2, 5 players, v15 normal/high: best {min(cpu):.1f} us CPU/cycle"
+          f" (mean {statistics.mean(cpu):.1f}), best {min(wall):.1f} us wall/cycle, over"
+          f" {REPEATS} x {CYCLES} cycles (target <= 150); mean see {statistics.mean(sizes):.0f} bytes")
 
 
 def run() -> None:
