@@ -167,3 +167,44 @@ def test_trainer_refused_without_coach_mode(tmp_path):
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
+
+
+def test_game_log_complete_after_sigterm(tmp_path):
+    """A real-time server with game logging: the trainer starts play, SIGTERM, the .rcg is whole."""
+    from server.gamelog import read_rcg
+
+    port, cport, oport = free_ports(3)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "server", f"server::port={port}", f"server::coach_port={cport}",
+         f"server::olcoach_port={oport}", "server::coach=1", "server::game_logging=1",
+         f"server::game_log_dir={tmp_path}", "server::game_log_fixed=1",
+         "server::game_log_fixed_name=g", "server::text_logging=1",
+         f"server::text_log_dir={tmp_path}", "server::text_log_fixed=1",
+         "server::text_log_fixed_name=g", "server::keepaway_logging=0"],
+        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t = None
+    try:
+        t = connect_trainer(cport)
+        t.send("(move (ball) 3 4)")
+        t.wait_for("(ok move)")
+        t.send("(change_mode play_on)")
+        t.wait_for("(ok change_mode)")
+        t.send("(eye on)")
+        for _ in range(5):
+            t.wait_for("(see_global ")
+        os.killpg(proc.pid, signal.SIGTERM)
+        assert proc.wait(timeout=10) == 0
+    finally:
+        if t:
+            t.close()
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    rcg = read_rcg((tmp_path / "g.rcg").read_text())
+    kinds = [k for k, _ in rcg]
+    assert kinds[0] == "header" and kinds.count("show") >= 4
+    assert kinds[-2:] == ["msg", "team"]
+    first = parse1([line for k, line in rcg if k == "show"][0].encode())
+    assert first[2][:3] == [["b"], 3, 4]
+    rcl = (tmp_path / "g.rcl").read_text()
+    assert "\t(referee play_on)\n" in rcl
