@@ -131,7 +131,7 @@ def _listen_old(world: Any, p: Any, heard: list[tuple[Any, str]], out: list[str]
             continue
         a = _direction(p, s) * RAD2DEG
         if p.version >= 7.0:
-            out.append('(hear %d %d "%s")' % (t, int(round(a)), text))
+            out.append('(hear %d %d "%s")' % (t, round(a), text))
         else:
             out.append("(hear %d %d %s)" % (t, int(a), text))
         if ours:

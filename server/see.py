@@ -204,7 +204,7 @@ class _Observer:
             self.fx, self.fy = p.x, p.y
 
     def deg(self, rad: float) -> int:
-        return int(round(rad * RAD2DEG)) if self.rnd else int(rad * RAD2DEG)
+        return round(rad * RAD2DEG) if self.rnd else int(rad * RAD2DEG)
 
     def dist(self, ox: float, oy: float, d: float, landmark: bool, rng: Any) -> tuple[float, str]:
         """Noisy distance of an object at (ox, oy), true distance d, and its text."""
@@ -304,7 +304,7 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
         seen = -half < a < half and d < vmax
         if not seen and d > near:
             continue
-        dtext = _INT_TEXT[(int(round(a * RAD2DEG)) if rnd else int(a * RAD2DEG)) + 360]
+        dtext = _INT_TEXT[(round(a * RAD2DEG) if rnd else int(a * RAD2DEG)) + 360]
         if not high:
             out.append(" (%s %s)" % (name if seen else close, dtext))
             continue
@@ -376,32 +376,34 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
     names = o.names
     sp = world.sp
     v = o.version
+    px, py, half, pmax, near, high = o.x, o.y, o.half, o.player_max, o.vis_dist, o.high
+    memo = o.obj_memo._cache if o.self_focus and not o.gauss else None
+    oq = o.obj_q
     for q in world.players:
         if q is me or not q.enabled:
             continue
-        dx = q.x - o.x
-        dy = q.y - o.y
+        dx = q.x - px
+        dy = q.y - py
         d = _sqrt(dx * dx + dy * dy)
         ang = _rel_dir(o, dx, dy)
-        seen = -o.half < ang < o.half and d < o.player_max
-        if not seen and d > o.vis_dist:
+        seen = -half < ang < half and d < pmax
+        if not seen and d > near:
             continue
-        dtext = itext(o.deg(ang))
-        noisy, ntext = o.dist(q.x, q.y, d, False, rng)
+        dtext = _INT_TEXT[o.deg(ang) + 360]
+        hit = memo.get(round(_log(d + EPS) / oq)) if memo is not None else None
+        noisy, ntext = hit if hit is not None else o.dist(q.x, q.y, d, False, rng)
         if not seen:
-            if o.high:
-                out.append(" (%s %s %s)" % (names.player_close, ntext, dtext))
-            else:
-                out.append(" (%s %s)" % (names.player_close, dtext))
+            out.append(" (%s %s %s)" % (names.player_close, ntext, dtext) if high
+                       else " (%s %s)" % (names.player_close, dtext))
             continue
         if _omit(noisy, o.team_far, o.team_too, rng):
-            out.append(" (%s %s %s)" % (names.too_far, ntext, dtext) if o.high
+            out.append(" (%s %s %s)" % (names.too_far, ntext, dtext) if high
                        else " (%s %s)" % (names.too_far, dtext))
             continue
         team = _team_name(o, sp, q)
         if _omit(noisy, o.unum_far, o.unum_too, rng):
             name = names.far_fmt % team
-            if not o.high:
+            if not high:
                 out.append(" (%s %s)" % (name, dtext))
             elif v >= 8.0:
                 point = _point_dir(o, q, d, rng) if q.arm_expires > 0 else ""
@@ -410,7 +412,7 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
                 out.append(" (%s %s %s)" % (name, ntext, dtext))
             continue
         name = names.full_fmt % (team, q.unum, names.goalie if q.goalie else "")
-        if not o.high:
+        if not high:
             out.append(" (%s %s)" % (name, dtext))
             continue
         chg = _chg(q.vx - o.vx, q.vy - o.vy, dx, dy, d, noisy, o.gauss)
@@ -418,11 +420,12 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
             out.append(" (%s %s %s%s)" % (name, ntext, dtext, chg))
             continue
         qbody = q.body * DEG2RAD
-        body_dir = itext(o.deg(normalize_angle(qbody - o.body - o.head)))
+        body_dir = _INT_TEXT[o.deg(normalize_angle(qbody - o.body - o.head)) + 360]
         if v < 5.0:
             out.append(" (%s %s %s%s %s)" % (name, ntext, dtext, chg, body_dir))
             continue
-        head_dir = itext(o.deg(normalize_angle(q.neck * DEG2RAD + qbody - o.body - o.head)))
+        head_dir = _INT_TEXT[o.deg(normalize_angle(q.neck * DEG2RAD + qbody - o.body - o.head))
+                             + 360]
         if v < 8.0:
             out.append(" (%s %s %s%s %s %s)" % (name, ntext, dtext, chg, body_dir, head_dir))
             continue
@@ -431,37 +434,34 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
                                                 point, _state_flag(o, q)))
 
 
+# Per line: (index, the coordinate that is constant on it, its value); VisualSenderPlayerV1::sendLine
+_LINE_GEOM = tuple((i, ln.axis, ln.value) for i, ln in enumerate(LINES))
+
+
 def _lines(o: _Observer, out: list[str]) -> None:
     px, py = o.x, o.y
-    inside = abs(px) < _HALF_LEN and abs(py) < _HALF_WID
-    max_lines = 1 if inside else 2
+    max_lines = 1 if (abs(px) < _HALF_LEN and abs(py) < _HALF_WID) else 2
     count = 0
-    for i, ln in enumerate(LINES):
-        if count >= max_lines:
-            break
-        val = ln.value
-        if ln.axis == "x":
-            if val < 0:
-                normal = 0.0 if px < val else PI
-            else:
-                normal = PI if px > val else 0.0
-            to_line = val - px
-            start, stop = -_HALF_WID, _HALF_WID
+    for i, axis, val in _LINE_GEOM:
+        if axis == "x":
+            normal = (0.0 if px < val else PI) if val < 0 else (PI if px > val else 0.0)
         else:
-            if val < 0:
-                normal = _HALF_PI if py < val else -_HALF_PI
-            else:
-                normal = -_HALF_PI if py > val else _HALF_PI
-            to_line = val - py
-            start, stop = -_HALF_LEN, _HALF_LEN
+            normal = (_HALF_PI if py < val else -_HALF_PI) if val < 0 else (
+                -_HALF_PI if py > val else _HALF_PI)
         sight = normalize_angle(normal - o.body - o.head)
-        if abs(sight) >= _HALF_PI:
+        if sight >= _HALF_PI or sight <= -_HALF_PI:
             continue
-        cross = to_line * math.tan(sight)
-        cross = py - cross if ln.axis == "x" else cross + px
-        if cross < start or cross > stop:
-            continue
-        direction = itext(o.deg(sight - _HALF_PI if sight > 0 else sight + _HALF_PI))
+        if axis == "x":
+            to_line = val - px
+            cross = py - to_line * math.tan(sight)
+            if cross < -_HALF_WID or cross > _HALF_WID:
+                continue
+        else:
+            to_line = val - py
+            cross = to_line * math.tan(sight) + px
+            if cross < -_HALF_LEN or cross > _HALF_LEN:
+                continue
+        direction = _INT_TEXT[o.deg(sight - _HALF_PI if sight > 0 else sight + _HALF_PI) + 360]
         name = o.names.lines[i]
         if o.high:
             dist = quantize(_exp(quantize(_log(abs(to_line / math.cos(sight)) + EPS), o.land_q)),
@@ -470,6 +470,8 @@ def _lines(o: _Observer, out: list[str]) -> None:
         else:
             out.append(" (%s %s)" % (name, direction))
         count += 1
+        if count >= max_lines:
+            return
 
 
 def see_message(world: Any, player: Any, rng: Any) -> bytes:

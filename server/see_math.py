@@ -55,7 +55,7 @@ def normalize_angle(a: float) -> float:
 
 def rad2ideg_round(a: float) -> int:
     """``Rad2IDegRound``: directions for v7+ clients."""
-    return int(round(a * RAD2DEG))
+    return round(a * RAD2DEG)
 
 
 def rad2ideg(a: float) -> int:

@@ -148,9 +148,9 @@ def _segments(events: list[tuple[float, str]]) -> tuple[list[tuple[int, str]], l
             segs.append([])
             t0 = t
         elif segs:
-            segs[-1].append((int(round(t - t0)), ev))
+            segs[-1].append((round(t - t0), ev))
         else:
-            head.append((int(round(t)), ev))
+            head.append((round(t), ev))
     return head, segs
 
 
