@@ -21,6 +21,7 @@ parameters; keepaway mode assigns type 0 to every player (spec 8.7).
 
 from __future__ import annotations
 
+import functools
 import math
 import random
 import re
@@ -312,6 +313,19 @@ def _value_text(kind: type, value: Any) -> str:
     return "%g" % value
 
 
+def _protocol_errors(read):
+    """Make a message reader raise only ProtocolError, whatever the values in the message."""
+    @functools.wraps(read)
+    def wrapper(*args, **kwargs):
+        try:
+            return read(*args, **kwargs)
+        except ProtocolError:
+            raise
+        except (ValueError, ArithmeticError, TypeError) as e:
+            raise ProtocolError(f"bad parameter message: {e}", 0) from None
+    return wrapper
+
+
 class _ParamSet:
     """A mutable set of named parameters driven by a (name, kind, default, version) table."""
 
@@ -415,6 +429,7 @@ class ServerParam(_ParamSet):
         return values
 
     @classmethod
+    @_protocol_errors
     def from_message(cls, data: bytes | list) -> "ServerParam":
         """Read a ``server_param`` message (named or v7 positional) as a client receives it."""
         sp = cls()
@@ -482,6 +497,7 @@ class PlayerParam(_ParamSet):
         return text.encode("latin-1") + (b"\0" if nul else b"")
 
     @classmethod
+    @_protocol_errors
     def from_message(cls, data: bytes | list) -> "PlayerParam":
         """Read a ``player_param`` message (named or v7 positional)."""
         pp = cls()
@@ -572,6 +588,7 @@ class PlayerType:
         return text.encode("latin-1") + (b"\0" if nul else b"")
 
     @classmethod
+    @_protocol_errors
     def from_message(cls, data: bytes | list, sp: ServerParam | None = None) -> "PlayerType":
         """Read a ``player_type`` message; fields an older version does not send come from ``sp``'s defaults."""
         expr = parse1(data) if isinstance(data, (bytes, str)) else data

@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from protocol.params import (
     ParamError, PlayerParam, PlayerType, ServerParam, apply_overrides, generate_player_types, read_conf,
@@ -121,3 +122,26 @@ def test_bad_param_messages_raise_protocol_error() -> None:
         with pytest.raises(ProtocolError):
             (ServerParam if b"server" in bad else PlayerParam if b"player_param" in bad else
              PlayerType).from_message(bad)
+
+
+@settings(deadline=None)
+@given(st.lists(st.one_of(st.integers(), st.floats(), st.sampled_from(["x", "inf", "nan"])), max_size=110),
+       st.sampled_from(["server_param", "player_param", "player_type"]))
+def test_param_messages_with_any_values_raise_only_protocol_error(values, head: str) -> None:
+    text = "(" + head + " " + " ".join(str(v) for v in values) + ")"
+    named = "(" + head + "".join(f"({n} {v})" for n, v in zip(("half_time", "port", "id", "coach"), values)) + ")"
+    for data in (text.encode(), named.encode()):
+        try:
+            {"server_param": ServerParam, "player_param": PlayerParam, "player_type": PlayerType}[head].from_message(data)
+        except ProtocolError:
+            pass
+
+
+def test_v7_messages_with_non_finite_values() -> None:
+    values = ServerParam().format(7, nul=False).decode()[len("(server_param "):-1].split()
+    values[69] = "inf"  # half_time in cycles
+    with pytest.raises(ProtocolError):
+        ServerParam.from_message(("(server_param " + " ".join(values) + ")").encode())
+    values[69], values[55] = "3000", "nan"  # goalie_max_moves (int)
+    with pytest.raises(ProtocolError):
+        ServerParam.from_message(("(server_param " + " ".join(values) + ")").encode())
