@@ -97,7 +97,7 @@ def connect_trainer(cport, timeout=10.0):
 
 
 def test_trainer_and_monitor_over_udp(server):
-    port, cport, _ = server
+    port, cport, oport = server
     t = connect_trainer(cport)
     mon = Client(port)
     p = Client(port)
@@ -136,6 +136,17 @@ def test_trainer_and_monitor_over_udp(server):
         assert show[5][0] == ["l", 1] and show[5][2] == "0x1"
         mon.send("(dispfoo)")
         mon.wait_for('(msg ')
+        # the online coach of the left team
+        oc = Client(oport)
+        oc.send_init("(init Nobody (version 15))")
+        assert oc.recv()[0] == "(error no_such_team)"
+        oc.send_init("(init Keepers (version 15))")
+        text, oc.peer = oc.wait_for("(init ")
+        assert text == "(init l ok)" and oc.peer[1] != oport
+        oc.send("(look)")
+        text, _ = oc.wait_for("(ok look ")
+        assert "((b) 12.5 -7.25 0 0)" in text
+        oc.close()
     finally:
         for c in (t, mon, p):
             c.close()
