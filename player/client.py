@@ -62,6 +62,7 @@ class Client:
         self.deadline: float | None = None
         self.cycles = 0
         self.decide_time = 0.0
+        self.on_connect: Callable[[], object] | None = None
         self.trace = open(trace, "w", buffering=1 << 16) if trace else None
 
     # ------------------------------------------------------------------ connection
@@ -99,6 +100,8 @@ class Client:
                     self.wm.play_on = len(parts) > 3 and parts[3] == "play_on"
                     self.server = src
                     log(f"{self.team}: connected as {parts[1]} {parts[2]} (server port {src[1]})")
+                    if self.on_connect:
+                        self.on_connect()
                     return True
                 if text.startswith("(error"):
                     raise SystemExit(f"{self.team}: server refused init: {text}")

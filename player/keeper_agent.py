@@ -26,6 +26,7 @@ class KeeperAgent:
         self.last_action: int | None = None
         self.last_time = 0
         self.decisions = 0
+        self.look_target = None
 
     def decide(self) -> Actions:
         wm = self.wm
@@ -88,8 +89,10 @@ class KeeperAgent:
         every cycle in possession, not only while the state is unknown.
         """
         wm = self.wm
-        others = [o for o in wm.mates.values() if o.unum != wm.unum] + list(wm.opps.values())
-        stale = min(others, key=lambda o: o.seen)
+        stale = self.look_target
+        if stale is None or stale.seen >= wm.last_see:  # pick a new target once this one is seen
+            others = [o for o in wm.mates.values() if o.unum != wm.unum] + list(wm.opps.values())
+            stale = self.look_target = min(others, key=lambda o: o.seen)
         if stale.seen > -10**8:
             self.sk.neck_to(act, stale.pos)
         else:  # never seen: sweep

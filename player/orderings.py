@@ -26,6 +26,8 @@ def keeper_positions(wm: WorldModel) -> list[tuple[int, complex]]:
 def keeper_state(wm: WorldModel, n_keepers: int, n_takers: int,
                  center: complex = 0j) -> tuple[np.ndarray, list[int]] | None:
     """(state vector, keeper unums ordered K1..Kn) or None when the state is not computable."""
+    if n_keepers < 2 or n_takers < 1:
+        return None  # no state without a teammate and a taker: the keeper can only hold
     keepers = keeper_positions(wm)
     takers = [o.pos for o in wm.usable_opps()]
     if len(keepers) < n_keepers or len(takers) < n_takers:

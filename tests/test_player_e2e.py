@@ -25,6 +25,15 @@ def _spawn(args: list[str], log: Path) -> subprocess.Popen:
                             env=dict(os.environ, PYTHONPATH=str(ROOT)))
 
 
+def _wait_connected(logs: list[Path], side: str, timeout: float = 20.0) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if all(p.exists() and f"connected as {side} " in p.read_text() for p in logs):
+            return
+        time.sleep(0.1)
+    raise AssertionError("players did not connect: " + " | ".join(p.read_text() for p in logs))
+
+
 def _episodes(kwy: Path) -> list[list[str]]:
     if not kwy.exists():
         return []
@@ -43,7 +52,7 @@ def test_3v2_episodes_through_coach(start_server, tmp_path, keeper_policy, taker
         for i in range(3):
             procs.append(_spawn(["-m", "player.keeper", *common, "--policy", keeper_policy,
                                  "--seed", str(i)], tmp_path / f"k{i}.log"))
-            time.sleep(0.2)
+        _wait_connected([tmp_path / f"k{i}.log" for i in range(3)], "l")  # keepers = left side
         for i in range(2):
             procs.append(_spawn(["-m", "player.taker", *common, "--policy", taker_policy,
                                  "--seed", str(10 + i)], tmp_path / f"t{i}.log"))
