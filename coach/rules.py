@@ -12,14 +12,16 @@ import random
 from dataclasses import dataclass
 from typing import Iterable
 
+from protocol.params import ServerParam
+
 TURNOVER_TIME = 4
 """Counted cycles with a taker at the ball after which the episode ends ``t``."""
 
 RESET_MESSAGE = "training Keepaway 1"
 """Referee audio sent to every player at each episode reset (not at the first one)."""
 
-KICKABLE_AREA = 0.7 + 0.3 + 0.085
-"""rcssserver's ``kickable_area``: kickable_margin + player_size + ball_size (server params)."""
+KICKABLE_AREA = ServerParam().kickable_area
+"""rcssserver's default ``kickable_area`` (server params, 1.085 m): the taker test's radius."""
 
 OUT = "o"
 TAKEN = "t"

@@ -21,8 +21,8 @@ from typing import TYPE_CHECKING
 
 from protocol.params import MONITOR_VERSION
 from server.see_math import quantize
-from server.trainer import (ball_pos_info, call_foul, do_move, drop_ball, kick_off, move_player,
-                            set_play_mode)
+from server.trainer import (ball_pos_info, call_foul, datagram_text, do_move, drop_ball,
+                            kick_off, move_player, set_play_mode)
 from server.world import PLAY_MODE_ID
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -147,8 +147,7 @@ class Monitor:
 
     def handle(self, world: "World", data: bytes) -> list[bytes]:
         """One datagram from the monitor (``Monitor::parseCommand``)."""
-        end = data.find(b"\0")
-        text = (data if end < 0 else data[:end]).decode("latin-1").rstrip("\n")
+        text = datagram_text(data)[0].rstrip("\n")
         err = [board_message(world, "(error illegal_command_form)")]
         if text == "(dispbye)":
             self.closed = True

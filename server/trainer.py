@@ -156,7 +156,7 @@ _COMPRESSION = re.compile(r"\s*\(\s*compression\s+([+-]?\d+)")
 _INIT_VERSION = re.compile(r"\s*\(\s*init\s*\(\s*version" + _FLOAT + r"\s*\)")
 
 
-def _text(data: bytes) -> tuple[str, bool]:
+def datagram_text(data: bytes) -> tuple[str, bool]:
     """Datagram text without its NUL, and whether it had one."""
     nul = data.endswith(b"\0")
     end = data.find(b"\0")
@@ -288,7 +288,7 @@ class _Session:
 
     def handle(self, world: "World", data: bytes) -> list[bytes]:
         """Execute one datagram from this client; return the replies."""
-        text, nul = _text(data)
+        text, nul = datagram_text(data)
         out = [] if nul or self.version < 8 else [_msg("(warning message_not_null_terminated)")]
         m = _COMMAND.match(text)
         if not m:
@@ -431,7 +431,7 @@ def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Tra
         return None, [_msg("(error connected_offline_coach_without_coach_mode)")]
     if have_trainer:
         return None, [_msg("(error already_have_offline_coach)")]
-    text, _ = _text(data)
+    text, _ = datagram_text(data)
     text = text.rstrip("\n")
     m = _COMMAND.match(text)
     if not m or m.group(1) != "init":
@@ -545,7 +545,7 @@ class OnlineCoach(_Session):
 def accept_online_coach(world: "World", data: bytes,
                         coaches: Iterable[OnlineCoach]) -> tuple[OnlineCoach | None, list[bytes]]:
     """A datagram on the online-coach port from a new address (spec 9.3)."""
-    text, _ = _text(data)
+    text, _ = datagram_text(data)
     text = text.rstrip("\n")
     if not text.startswith("(init"):
         return None, [_msg("(error illegal_command_form)")]
