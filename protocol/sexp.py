@@ -29,22 +29,31 @@ class Quoted(str):
 
 
 _TOKEN = re.compile(rb'\s*(?:(\()|(\))|"((?:[^"\\]|\\.)*)"|([^\s()"]+))')
+_ALL_TOKENS = re.compile(rb'\s*(?:(\()|(\))|"((?:[^"\\]|\\.)*)"|([^\s()"]+)|(\S))')
 _INT = re.compile(rb"[+-]?\d+\Z")
 _FLOAT = re.compile(rb"[+-]?(?:\d+\.?\d*(?:[eE][+-]?\d+)?|\.\d+(?:[eE][+-]?\d+)?|inf|nan)\Z", re.I)
+_ATOMS: dict[bytes, object] = {}
+"""Decoded atoms by their bytes (bounded), so repeated words and numbers are decoded once."""
 
 
 def _atom(tok: bytes) -> int | float | str:
+    v = _ATOMS.get(tok)
+    if v is not None:
+        return v
     if _INT.match(tok):
         v = int(tok)
         if v == 0 and tok[:1] == b"-":
-            return -0.0
-        return v
-    if _FLOAT.match(tok):
-        return float(tok)
-    try:
-        return tok.decode("ascii")
-    except UnicodeDecodeError:
-        return tok.decode("latin-1")
+            v = -0.0
+    elif _FLOAT.match(tok):
+        v = float(tok)
+    else:
+        try:
+            v = tok.decode("ascii")
+        except UnicodeDecodeError:
+            v = tok.decode("latin-1")
+    if len(_ATOMS) < 4096 and len(tok) < 32:
+        _ATOMS[tok] = v
+    return v
 
 
 def parse(data: bytes | str) -> list:
@@ -60,8 +69,41 @@ def parse(data: bytes | str) -> list:
     if n > MAX_DATAGRAM:
         raise ProtocolError(f"datagram of {n} bytes exceeds {MAX_DATAGRAM}", MAX_DATAGRAM)
     end = data.find(b"\0")
-    if end < 0:
-        end = n
+    if end >= 0:
+        data = data[:end]
+    top = _parse_fast(data)
+    return top if top is not None else _parse_checked(data)
+
+
+def _parse_fast(data: bytes) -> list | None:
+    """All tokens in one regex scan; None on any irregularity (then the checked parser reports it)."""
+    top: list = []
+    stack: list[list] = []
+    cur = top
+    for lp, rp, quoted, atom, bad in _ALL_TOKENS.findall(data):
+        if lp:
+            new: list = []
+            cur.append(new)
+            stack.append(cur)
+            cur = new
+        elif rp:
+            if not stack:
+                return None
+            cur = stack.pop()
+        elif atom:
+            if not stack:
+                return None
+            cur.append(_atom(atom))
+        elif bad or not stack:
+            return None
+        else:
+            cur.append(Quoted(quoted.decode("latin-1")))
+    return top if top and not stack else None
+
+
+def _parse_checked(data: bytes) -> list:
+    """Token by token, so that a fault is reported with its byte offset."""
+    end = len(data)
     top: list = []
     stack: list[list] = []
     cur: list = top

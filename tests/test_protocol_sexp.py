@@ -55,3 +55,18 @@ _expr = st.recursive(_atom, lambda inner: st.lists(inner, max_size=5), max_leave
 @given(st.lists(st.lists(_expr, max_size=6), min_size=1, max_size=3))
 def test_encode_then_parse_is_identity(exprs) -> None:
     assert parse(encode(*exprs)) == exprs
+
+
+@settings(deadline=None)
+@given(st.one_of(st.binary(max_size=200),
+                 st.lists(st.sampled_from([b"(", b")", b" ", b'"', b"a", b"-0", b"1.5", b"\t", b"\\", b"x y"]),
+                          max_size=40).map(b"".join)))
+def test_one_scan_path_equals_checked_path(data: bytes) -> None:
+    from protocol.sexp import _parse_checked, _parse_fast
+    fast = _parse_fast(data.split(b"\0")[0])
+    try:
+        checked = _parse_checked(data.split(b"\0")[0])
+    except ProtocolError:
+        assert fast is None
+        return
+    assert fast is None or fast == checked
