@@ -312,7 +312,7 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
         noisy, ntext = hit if hit is not None else o.dist(fx, fy, d, True, rng)
         if not seen:
             out.append(" (%s %s %s)" % (close, ntext, dtext))
-        elif noisy <= ffar or not _omit(noisy, ffar, ftoo, rng):
+        elif noisy <= ffar or (noisy < ftoo and not _omit(noisy, ffar, ftoo, rng)):
             out.append(" (%s %s %s%s)" % (name, ntext, dtext,
                                          _chg(mvx, mvy, dx, dy, d, noisy, o.gauss)))
         else:
