@@ -40,7 +40,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from server.see_math import DEG2RAD, RAD2DEG, normalize_angle
+from server.see_math import DEG2RAD, normalize_angle, rad2ideg, rad2ideg_round
 
 _COACH_NAMES = {"online_coach_left": "l", "online_coach_right": "r"}
 
@@ -111,7 +111,7 @@ def _listen_v8(world: Any, p: Any, heard: list[tuple[Any, str]], out: list[str])
         full_on, part_on = _ear(p, s)
         if (p.hear_cap_our if ours else p.hear_cap_opp) >= int(decay):
             if full_on:
-                d = int(_direction(p, s) * RAD2DEG)
+                d = rad2ideg(_direction(p, s))
                 if ours:
                     out.append('(hear %d %d our %d "%s")' % (t, d, s.unum, text))
                     p.hear_cap_our -= decay
@@ -129,11 +129,11 @@ def _listen_old(world: Any, p: Any, heard: list[tuple[Any, str]], out: list[str]
         ours = s.team == p.team
         if (p.hear_cap_our if ours else p.hear_cap_opp) < int(decay):
             continue
-        a = _direction(p, s) * RAD2DEG
+        a = _direction(p, s)
         if p.version >= 7.0:
-            out.append('(hear %d %d "%s")' % (t, round(a), text))
+            out.append('(hear %d %d "%s")' % (t, rad2ideg_round(a), text))
         else:
-            out.append("(hear %d %d %s)" % (t, int(a), text))
+            out.append("(hear %d %d %s)" % (t, rad2ideg(a), text))
         if ours:
             p.hear_cap_our -= decay
         else:

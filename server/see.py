@@ -253,7 +253,7 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
     hx, hy = math.cos(o.body + o.head), math.sin(o.body + o.head)
     narrow = half < _HALF_PI - 1e-3
     tan_half = math.tan(half + 1e-6) if narrow else 0.0
-    memo = o.land_memo._cache if o.self_focus and not o.gauss else None
+    memo = o.land_memo.cache if o.self_focus and not o.gauss else None
     lq = o.land_q
     body, head = o.body, o.head
     wrap = not (-PI <= body <= PI and -PI <= head <= PI)
@@ -377,7 +377,7 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
     sp = world.sp
     v = o.version
     px, py, half, pmax, near, high = o.x, o.y, o.half, o.player_max, o.vis_dist, o.high
-    memo = o.obj_memo._cache if o.self_focus and not o.gauss else None
+    memo = o.obj_memo.cache if o.self_focus and not o.gauss else None
     oq = o.obj_q
     for q in world.players:
         if q is me or not q.enabled:

@@ -78,25 +78,23 @@ class SelfFocusDist:
 
     With f == d, ``d - ((d - qd) + (d - qd)) / 2`` is exactly ``qd`` in IEEE arithmetic (the
     difference is exact by Sterbenz' lemma), so the result is a function of ``rint(ln(d+EPS)/q)``
-    alone; ``get`` returns it together with its ``%g`` text.
+    alone; ``get`` returns it together with its ``%g`` text, and ``cache`` maps that key to the
+    pair for callers that already hold the key's inputs (the hot loops of ``server.see``).
     """
 
-    __slots__ = ("q", "_cache")
+    __slots__ = ("q", "cache")
 
     def __init__(self, q: float) -> None:
         self.q = q
-        self._cache: dict[int, tuple[float, str]] = {}
+        self.cache: dict[int, tuple[float, str]] = {}
 
     def get(self, d: float) -> tuple[float, str]:
-        return self.by_key(round(_log(d + EPS) / self.q))
-
-    def by_key(self, k: int) -> tuple[float, str]:
-        """The entry for ``k = rint(ln(d + EPS) / q)``."""
-        hit = self._cache.get(k)
+        k = round(_log(d + EPS) / self.q)
+        hit = self.cache.get(k)
         if hit is None:
             v = quantize(_exp(k * self.q), 0.1)
             hit = (v, "%g" % v)
-            self._cache[k] = hit
+            self.cache[k] = hit
         return hit
 
 
