@@ -12,6 +12,7 @@ import time
 from dataclasses import dataclass, field
 
 from protocol.params import ServerParam
+from protocol.see import parse_see_global as _parse_see_global
 from protocol.sexp import ProtocolError, parse1
 
 VERSION = 15
@@ -33,26 +34,20 @@ class Seen:
 
 
 def parse_see_global(data: bytes) -> Seen | None:
-    """``(see_global T ((g r) ..) ((b) X Y VX VY) ((p "TEAM" UNUM [goalie]) X Y ...) ...)``."""
+    """``(see_global T ((g r) ..) ((b) X Y VX VY) ((p "TEAM" UNUM [goalie]) X Y ...) ...)``,
+    read with the protocol package's parser; None if it is not one."""
     try:
-        e = parse1(data)
-    except ProtocolError:
+        sg = _parse_see_global(data)
+    except (ProtocolError, ValueError):
         return None
-    if len(e) < 2 or e[0] != "see_global" or not isinstance(e[1], int):
-        return None
-    seen = Seen(e[1], (0.0, 0.0))
-    for obj in e[2:]:
-        if not isinstance(obj, list) or len(obj) < 3 or not isinstance(obj[0], list):
-            continue
-        name = obj[0]
-        try:
-            if name == ["b"]:
-                seen.ball = (float(obj[1]), float(obj[2]))
-            elif name and name[0] == "p" and len(name) >= 3 and len(obj) >= 7:
-                seen.players.setdefault(str(name[1]), []).append(
-                    (int(name[2]), float(obj[1]), float(obj[2]), float(obj[5])))
-        except (TypeError, ValueError):
-            continue
+    seen = Seen(sg.time, (0.0, 0.0))
+    for o in sg.objects:
+        kind = o.kind
+        if kind == "b":
+            seen.ball = (float(o.x), float(o.y))
+        elif kind == "p" and o.unum and isinstance(o.body, (int, float)):
+            seen.players.setdefault(o.team or "", []).append(
+                (o.unum, float(o.x), float(o.y), float(o.body)))
     return seen
 
 
