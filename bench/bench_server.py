@@ -8,8 +8,9 @@
    then ``(think)``, waits for the 5 ``(done)``s and repeats; nothing else.  The same client
    process code talks to it.
 
-Prints cycles/s for both, their ratio (target >= 50%) and the server's peak RSS.
-Run: ``.venv/bin/python bench/bench_server.py [--seconds S]``.
+Server and floor are measured in alternating rounds (the machine is shared, so load drifts);
+prints the medians of cycles/s, their ratio (target >= 50%) and the server's peak RSS.
+Run: ``.venv/bin/python bench/bench_server.py [--seconds S] [--rounds N]`` (< 60 s by default).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import os
 import selectors
 import signal
 import socket
+import statistics
 import subprocess
 import sys
 import time
@@ -94,7 +96,8 @@ def run_clients(port: int, seconds: float, warmup: float) -> dict:
     elapsed = time.monotonic() - (t_measure or t_start)
     for s in socks:
         s.close()
-    return {"cycles": thinks - measured, "seconds": elapsed, "patterns": patterns}
+    return {"cycles": thinks - measured, "seconds": elapsed, "patterns": patterns,
+            "total_cycles": thinks}
 
 
 # ------------------------------------------------------------------ the floor
@@ -133,6 +136,12 @@ def run_floor(port: int, patterns_file: str) -> None:
 # ------------------------------------------------------------------ driver
 
 
+def _cpu_s(pid: int) -> float:
+    """User + system CPU seconds of a process so far."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def _rss_kb(pid: int) -> int:
     try:
         for line in Path(f"/proc/{pid}/status").read_text().splitlines():
@@ -155,19 +164,7 @@ def _kill(proc: subprocess.Popen) -> None:
     proc.wait()
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--seconds", type=float, default=10.0)
-    ap.add_argument("--client", nargs=3)
-    ap.add_argument("--floor", nargs=2)
-    a = ap.parse_args()
-    if a.client:
-        print(json.dumps(run_clients(int(a.client[0]), float(a.client[1]), float(a.client[2]))))
-        return
-    if a.floor:
-        run_floor(int(a.floor[0]), a.floor[1])
-        return
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+def _server_round(env: dict, seconds: float) -> tuple[dict, int]:
     port, cport, oport = _free_port(), _free_port(), _free_port()
     server = subprocess.Popen(
         [sys.executable, "-m", "server", f"server::port={port}", f"server::coach_port={cport}",
@@ -181,30 +178,71 @@ def main() -> None:
         for line in server.stdout:
             if b"ready" in line:
                 break
-        res = _clients(port, a.seconds, 2.0)
-        rss = _rss_kb(server.pid)
+        cpu0 = _cpu_s(server.pid)
+        res = _clients(port, seconds, 1.5)
+        res["cpu_per_cycle"] = (_cpu_s(server.pid) - cpu0) / max(1, res["total_cycles"])
+        return res, _rss_kb(server.pid)
     finally:
         _kill(server)
-    srv_rate = res["cycles"] / res["seconds"]
-    pfile = Path(f"/tmp/bench_server_patterns_{os.getpid()}.json")
-    pfile.write_text(json.dumps(res["patterns"]))
+
+
+def _floor_round(env: dict, seconds: float, pfile: Path) -> dict:
     fport = _free_port()
     floor = subprocess.Popen([sys.executable, __file__, "--floor", str(fport), str(pfile)],
                              env=env, start_new_session=True)
     try:
-        time.sleep(0.5)
-        fres = _clients(fport, a.seconds, 1.0)
+        time.sleep(0.3)
+        cpu0 = _cpu_s(floor.pid)
+        res = _clients(fport, seconds, 1.0)
+        res["cpu_per_cycle"] = (_cpu_s(floor.pid) - cpu0) / max(1, res["total_cycles"])
+        return res
     finally:
         _kill(floor)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seconds", type=float, default=4.0, help="measurement per round")
+    ap.add_argument("--rounds", type=int, default=3, help="alternating server/floor rounds")
+    ap.add_argument("--client", nargs=3)
+    ap.add_argument("--floor", nargs=2)
+    a = ap.parse_args()
+    if a.client:
+        print(json.dumps(run_clients(int(a.client[0]), float(a.client[1]), float(a.client[2]))))
+        return
+    if a.floor:
+        run_floor(int(a.floor[0]), a.floor[1])
+        return
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    pfile = Path(f"/tmp/bench_server_patterns_{os.getpid()}.json")
+    srv, flo, rss = [], [], 0
+    srv_cpu, flo_cpu = [], []
+    sizes: list[int] = []
+    try:
+        for k in range(a.rounds):
+            res, r = _server_round(env, a.seconds)
+            rss = max(rss, r)
+            srv.append(res["cycles"] / res["seconds"])
+            srv_cpu.append(res["cpu_per_cycle"])
+            if k == 0:
+                pfile.write_text(json.dumps(res["patterns"]))
+                sizes = [sum(c[:-1]) for p in res["patterns"] for c in p]
+            fres = _floor_round(env, a.seconds, pfile)
+            flo.append(fres["cycles"] / fres["seconds"])
+            flo_cpu.append(fres["cpu_per_cycle"])
+    finally:
         pfile.unlink(missing_ok=True)
-    floor_rate = fres["cycles"] / fres["seconds"]
-    sizes = [sum(c[:-1]) for p in res["patterns"] for c in p]
+    s_med, f_med = statistics.median(srv), statistics.median(flo)
     print("bench_server: synchronous mode, 5 players (3v2 keepaway), each (think) answered with "
-          "one command + (done)")
-    print(f"  server:          {srv_rate:8.1f} cycles/s  ({res['cycles']} cycles in {res['seconds']:.1f} s)")
-    print(f"  transport floor: {floor_rate:8.1f} cycles/s  (bare Python UDP, same message sizes; "
-          f"{sum(sizes) / max(1, len(sizes)):.0f} bytes/player/cycle + think)")
-    print(f"  ratio:           {100.0 * srv_rate / floor_rate:8.1f} %  (target >= 50 %)")
+          "one command + (done); server and floor measured in alternating rounds")
+    print(f"  server:          {s_med:8.1f} cycles/s  median of {', '.join(f'{x:.0f}' for x in srv)}")
+    print(f"  transport floor: {f_med:8.1f} cycles/s  median of {', '.join(f'{x:.0f}' for x in flo)}"
+          f"  (bare Python UDP, same message sizes: {sum(sizes) / max(1, len(sizes)):.0f} "
+          f"bytes/player/cycle + think)")
+    print(f"  ratio:           {100.0 * s_med / f_med:8.1f} %  (target >= 50 %)")
+    sc, fc = statistics.median(srv_cpu) * 1e6, statistics.median(flo_cpu) * 1e6
+    print(f"  CPU per cycle:   server {sc:.0f} us, floor {fc:.0f} us  (floor/server "
+          f"{100.0 * fc / sc:.1f} %: the same ratio on an idle machine)")
     print(f"  server peak RSS: {rss / 1024:8.1f} MB  (target <= 80 MB)")
 
 

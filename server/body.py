@@ -26,9 +26,43 @@ def _trunc_deg(a: float) -> int:
     return int(a)
 
 
+_COLLISION = {0: " (collision none)"}
+for _c in range(1, 8):
+    _COLLISION[_c] = (" (collision" + (" (ball)" if _c & COLLIDE_BALL else "")
+                      + (" (player)" if _c & COLLIDE_PLAYER else "")
+                      + (" (post)" if _c & COLLIDE_POST else "") + ")")
+
+
 def sense_body_message(world: World, p: Player) -> bytes:
     """The sense_body datagram for player ``p`` at the current time."""
     v = int(p.version)
+    if v >= 14 and p.arm_expires == 0 and p.attention_side is None:
+        return _v14(world, p, v)
+    return _generic(world, p, v)
+
+
+def _v14(world: World, p: Player, v: int) -> bytes:
+    """The common case (v14+, not pointing, no attentionto target) in one format operation."""
+    vx = p.vx
+    vy = p.vy
+    head = degrees(th(vx, vy) - radians(p.body) - radians(p.neck))
+    text = ("(sense_body %d (view_mode %s %s) (stamina %g %g %g) (speed %g %d) (head_angle %d)"
+            " (kick %d) (dash %d) (turn %d) (say %d) (turn_neck %d) (catch %d) (move %d)"
+            " (change_view %d)%s (arm (movable %d) (expires 0) (target 0 0) (count %d))"
+            " (focus (target none) (count %d)) (tackle (expires %d) (count %d))%s"
+            " (foul (charged %d) (card %s))%s)\0") % (
+        world.time, p.view_quality, p.view_width, p.stamina, p.effort, p.capacity,
+        round(sqrt(vx * vx + vy * vy) / 0.01) * 0.01, int(_norm(head)),
+        int(radians(p.neck) * _RAD2DEG), p.kick_count, p.dash_count, p.turn_count, p.say_count,
+        p.turn_neck_count, p.catch_count, p.move_count, p.change_view_count,
+        (" (change_focus %d)" % p.change_focus_count) if v >= 18 else "",
+        p.arm_movable, p.pointto_count, p.attentionto_count, p.tackle_expires, p.tackle_count,
+        _COLLISION[p.collided & 7], p.foul_expires, p.card,
+        (" (focus_point %g %g)" % (p.focus_dist, p.focus_dir)) if v >= 18 else "")
+    return text.encode("latin-1")
+
+
+def _generic(world: World, p: Player, v: int) -> bytes:
     speed = sqrt(p.vx * p.vx + p.vy * p.vy)
     q_speed = round(speed / 0.01) * 0.01
     out = [f"(sense_body {world.time} (view_mode {p.view_quality} {p.view_width})"]
@@ -74,13 +108,7 @@ def sense_body_message(world: World, p: Player) -> bytes:
                        f" (count {p.attentionto_count}))")
         out.append(f" (tackle (expires {p.tackle_expires}) (count {p.tackle_count}))")
     if v >= 12:
-        c = p.collided
-        if c:
-            out.append(" (collision" + (" (ball)" if c & COLLIDE_BALL else "")
-                       + (" (player)" if c & COLLIDE_PLAYER else "")
-                       + (" (post)" if c & COLLIDE_POST else "") + ")")
-        else:
-            out.append(" (collision none)")
+        out.append(_COLLISION[p.collided & 7])
     if v >= 14:
         out.append(f" (foul (charged {p.foul_expires}) (card {p.card}))")
     if v >= 18:

@@ -158,6 +158,14 @@ def _apply_dash(world: World, p: Player) -> None:
     # legs unequal, hence a turn, once the dash is limited by stamina + extra_stamina).
     rc2 = total * rc / (lc2 + rc)
     alx, aly = _leg_accel(world, p, lp, p.dash_ld, lc2)
+    if lc2 == rc2 and lp == rp and p.dash_ld == p.dash_rd:
+        # Both legs alike (every ordinary dash): the same arithmetic with one accel, no turn.
+        vx = p.vx
+        vy = p.vy
+        p.ax += (vx + alx + (vx + alx)) / 2.0 - vx
+        p.ay += (vy + aly + (vy + aly)) / 2.0 - vy
+        p.stamina = max(0.0, p.stamina - total)
+        return
     arx, ary = _leg_accel(world, p, rp, p.dash_rd, rc2)
     brad = radians(p.body)
     bux = cos(brad)
