@@ -38,10 +38,9 @@ from server.see_math import (
     DEG2RAD, EPS, INT_TEXT, PI, RAD2DEG, TWO_PI, SelfFocusDist, itext, noisy_dist,
     normalize_angle, quantize,
 )
-
-_INT_TEXT = INT_TEXT
 from server.see_timing import view_angle
 
+_INT_TEXT = INT_TEXT
 _sqrt = math.sqrt
 _copysign = math.copysign
 _atan2 = math.atan2
@@ -209,7 +208,8 @@ class _Observer:
     def dist(self, ox: float, oy: float, d: float, landmark: bool, rng: Any) -> tuple[float, str]:
         """Noisy distance of an object at (ox, oy), true distance d, and its text."""
         if self.gauss:
-            f = _sqrt((ox - self.fx) ** 2 + (oy - self.fy) ** 2)
+            fdx, fdy = ox - self.fx, oy - self.fy
+            f = _sqrt(fdx * fdx + fdy * fdy)
             rate, frate = (self.land_rate, self.land_frate) if landmark else (self.obj_rate,
                                                                               self.obj_frate)
             v = rng.gauss(d, d * rate + f * frate)
@@ -217,7 +217,8 @@ class _Observer:
             return v, "%g" % v
         if self.self_focus:
             return (self.land_memo if landmark else self.obj_memo).get(d)
-        f = _sqrt((ox - self.fx) ** 2 + (oy - self.fy) ** 2)
+        fdx, fdy = ox - self.fx, oy - self.fy
+        f = _sqrt(fdx * fdx + fdy * fdy)
         v = noisy_dist(d, f, self.land_q if landmark else self.obj_q)
         return v, "%g" % v
 
@@ -247,8 +248,9 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
     px, py = o.x, o.y
     half, vmax, near = o.half, o.land_max, o.vis_dist
     near2 = near * near * (1.0 + 1e-9)
+    near_m = near * (1.0 + 1e-9)
     high = o.high
-    # Cheap cone pre-test in the head frame, with a margin: only flags that may be in view or
+    # Cheap cone pre-test in the head frame (with margins): only flags that may be in view or
     # near get the exact rcssserver computation below.
     hx, hy = math.cos(o.body + o.head), math.sin(o.body + o.head)
     narrow = half < _HALF_PI - 1e-3
@@ -262,26 +264,17 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
     mvx, mvy = 0.0 - o.vx, 0.0 - o.vy
     c0 = px * hx + py * hy
     c1 = py * hx - px * hy
-    near_m = near * (1.0 + 1e-9)
     for fx, fy, name, close in (names.flags_new if o.version >= 4.0 else names.flags_old):
         if narrow:
+            # |fwd| > near means the flag is farther than visible_distance, so only the cone
+            # counts; flags within visible_distance ahead or behind go to the exact test.
             fwd = fx * hx + fy * hy - c0
-            if fwd <= 0.0:
-                if fwd < -near_m:
-                    continue
-                dx = fx - px
-                dy = fy - py
-                if dx * dx + dy * dy > near2:
-                    continue
-            else:
+            if fwd > near_m:
                 side = fy * hx - fx * hy - c1
                 if side > tan_half * fwd or -side > tan_half * fwd:
-                    if fwd > near_m:
-                        continue
-                    dx = fx - px
-                    dy = fy - py
-                    if dx * dx + dy * dy > near2:
-                        continue
+                    continue
+            elif fwd < -near_m:
+                continue
         dx = fx - px
         dy = fy - py
         d2 = dx * dx + dy * dy

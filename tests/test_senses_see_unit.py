@@ -247,3 +247,34 @@ def test_memoised_change_texts_equal_the_formula():
         dir_chg = 0.0 if dir_chg == 0.0 else quantize(dir_chg, 0.1)
         dist_chg = noisy * quantize((ovx * ex + ovy * ey) / d, 0.02)
         assert _chg(ovx, ovy, dx, dy, d, noisy, False) == " %g %g" % (dist_chg, dir_chg)
+
+
+def test_cone_pretest_never_drops_a_flag():
+    """Random observers (positions near flags too, every view mode) against a brute-force loop."""
+    from protocol.landmarks import FLAGS
+    from server.see_math import normalize_angle as norm
+    rng = random.Random(9)
+    w, me = world()
+    sp = w.sp
+    modes = [(wd, q) for wd in ("narrow", "normal", "wide") for q in ("high", "low")]
+    for n in range(600):
+        f = rng.choice(FLAGS)
+        if n % 2:
+            me.x, me.y = f.x + rng.uniform(-4, 4), f.y + rng.uniform(-4, 4)
+        else:
+            me.x, me.y = rng.uniform(-60, 60), rng.uniform(-42, 42)
+        me.body, me.neck = rng.uniform(-180, 180), rng.uniform(-90, 90)
+        me.synch_see = n % 5 == 0
+        me.view_width, me.view_quality = modes[n % 6] if not me.synch_see else (modes[n % 6][0], "high")
+        half = view_angle(sp, me) * 0.5
+        expect = []
+        for fl in FLAGS:
+            dx, dy = fl.x - me.x, fl.y - me.y
+            d = math.sqrt(dx * dx + dy * dy)
+            a = norm(norm(math.atan2(dy, dx) - math.radians(me.body)) - math.radians(me.neck))
+            if abs(a) < half and d < 125.096:
+                expect.append("(%s)" % fl.name)
+            elif d <= 3.0:
+                expect.append("(G)" if fl.name[0] == "g" else "(F)")
+        got = [o[1:o.index(")") + 1] for o in objs(w, me) if o[2] in "fgFG"]
+        assert got == expect, (me.x, me.y, me.body, me.neck, me.view_width)
