@@ -77,16 +77,27 @@ class SeenObject(msgspec.Struct, array_like=True, gc=False):
         """Outside the view cone but within visible_distance (``(F)``, ``(B)``, ``(P)``, ``(G)``)."""
         return self.key[0].isupper()
 
+    def _player_parts(self) -> tuple[str | None, str]:
+        """(team, what follows the team) of a player key; quote-aware, team names may hold commas."""
+        key = self.key
+        if key[0] != "p":
+            return None, ""
+        if "'" in key:
+            _, team, rest = key.split("'", 2)
+            return team, rest
+        parts = key.split(",", 2)
+        return (parts[1] if len(parts) > 1 else None), ("," + parts[2] if len(parts) > 2 else "")
+
     @property
     def team(self) -> str | None:
-        parts = self.key.split(",")
-        return parts[1].strip("'") if len(parts) > 1 and self.key[0] == "p" else None
+        return self._player_parts()[0]
 
     @property
     def unum(self) -> int:
         """Uniform number, 0 when not seen."""
-        parts = self.key.split(",")
-        return int(parts[2]) if len(parts) > 2 and self.key[0] == "p" and parts[2].isdigit() else 0
+        rest = self._player_parts()[1]
+        num = rest[1:].split(",", 1)[0]
+        return int(num) if num.isdigit() else 0
 
     @property
     def goalie(self) -> bool:
@@ -268,7 +279,7 @@ def ball_name(version: int) -> str:
 
 def _json_table() -> bytes:
     table = bytearray(range(256))
-    for c in b"[]{}\\'\t\n\r\x0b\x0c\x00\x01":
+    for c in b"[]{}\\',\t\n\r\x0b\x0c\x00\x01":
         table[c] = 1  # JSON-significant or other white space: force the exact parser
     table[ord(" ")] = ord(",")
     table[ord(")")] = ord('"')  # closes the name string; object ends are rewritten before

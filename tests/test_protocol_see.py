@@ -106,3 +106,11 @@ def test_see_global_and_look() -> None:
     assert (p.x, p.y, p.vx, p.vy, p.body, p.neck, p.point_dir, p.flag, p.goalie) == \
         (1, 2, 0.5, 0, 90, 10, 45, "k", True)
     assert SeeGlobal(3, [p]).format(nul=False) == b'(see_global 3 ((p "K" 1 goalie) 1 2 0.5 0 90 10 45 k))'
+
+
+def test_team_names_with_commas_and_stray_commas() -> None:
+    s = parse_see(b'(see 1 ((p "a,b" 3 goalie) 1 2 3 4 5 6) ((p "x") 1 2) ((player K 4) 1 2 3 4 5) ((p) 1 2))')
+    assert [(o.team, o.unum, o.goalie) for o in s.objects] == \
+        [("a,b", 3, True), ("x", 0, False), ("K", 4, False), (None, 0, False)]
+    with pytest.raises(ProtocolError):
+        parse_see(b"(see 1 ((f c) 1,2))")
