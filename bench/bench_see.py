@@ -73,7 +73,8 @@ def measure(build, label: str) -> None:
         wall.append(t_wall / CYCLES * 1e6)
     print(f"see {label}, 3v2, 5 players, v15 normal/high: best {min(cpu):.1f} us CPU/cycle"
           f" (mean {statistics.mean(cpu):.1f}), best {min(wall):.1f} us wall/cycle, over"
-          f" {REPEATS} x {CYCLES} cycles (target <= 150); mean see {statistics.mean(sizes):.0f} bytes")
+          f" {REPEATS} x {CYCLES} cycles (target <= 150);"
+          f" mean see {statistics.mean(sizes):.0f} bytes")
 
 
 def run() -> None:

@@ -76,7 +76,8 @@ class _Names:
             self.flag_close = tuple("(Goal)" if f.name[0] == "g" else "(Flag)" for f in FLAGS)
             self.ball, self.ball_close, self.player_close = "(ball)", "(Ball)", "(Player)"
             self.lines = tuple(f"({ln.long_name})" for ln in LINES)
-            self.too_far, self.far_fmt, self.full_fmt = "(player)", "(player %s)", "(player %s %d%s)"
+            self.too_far, self.far_fmt = "(player)", "(player %s)"
+            self.full_fmt = "(player %s %d%s)"
             self.goalie = ""
         table = [(f.x, f.y, n, c, f.version) for f, n, c in zip(FLAGS, self.flags, self.flag_close)]
         self.flags_new = tuple(t[:4] for t in table)
@@ -427,7 +428,7 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
                                                 point, _state_flag(o, q)))
 
 
-# Per line: (index, the coordinate that is constant on it, its value); VisualSenderPlayerV1::sendLine
+# Per line: (index, the coordinate constant on it, its value), for VisualSenderPlayerV1::sendLine
 _LINE_GEOM = tuple((i, ln.axis, ln.value) for i, ln in enumerate(LINES))
 
 

@@ -68,7 +68,7 @@ def _qd(x: float, q: float) -> float:
 
 
 def noisy_dist(d: float, f: float, q: float) -> float:
-    """``calcDistImpl``: true distance ``d``, distance ``f`` from the focus point, log step ``q``."""
+    """``calcDistImpl``: true distance ``d``, distance ``f`` from the focus point, step ``q``."""
     observed = d - ((f - _qd(f, q)) + (d - _qd(d, q))) / 2.0
     return quantize(observed if observed > 0.0 else 0.0, 0.1)
 

@@ -139,9 +139,12 @@ def _timer_events(sp: Any, periods: int) -> list[tuple[float, str]]:
     return out
 
 
-def _segments(events: list[tuple[float, str]]) -> tuple[list[tuple[int, str]], list[list[tuple[int, str]]]]:
-    head: list[tuple[int, str]] = []
-    segs: list[list[tuple[int, str]]] = []
+Events = list[tuple[int, str]]
+
+
+def _segments(events: list[tuple[float, str]]) -> tuple[Events, list[Events]]:
+    head: Events = []
+    segs: list[Events] = []
     t0 = 0.0
     for t, ev in events:
         if ev == "step":
@@ -154,13 +157,13 @@ def _segments(events: list[tuple[float, str]]) -> tuple[list[tuple[int, str]], l
     return head, segs
 
 
-def cycle_schedule(sp: Any) -> list[list[tuple[int, str]]]:
+def cycle_schedule(sp: Any) -> list[Events]:
     """Events after each step of one lcm period, in steady state (see the module docstring)."""
     per = sp.lcm_step // sp.simulator_step
     _head, segs = _segments(_timer_events(sp, 3))
     return segs[per:2 * per]
 
 
-def first_schedule(sp: Any) -> list[tuple[int, str]]:
+def first_schedule(sp: Any) -> Events:
     """Events between server start and the first step."""
     return _segments(_timer_events(sp, 1))[0]
