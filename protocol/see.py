@@ -104,14 +104,6 @@ class SeenObject(msgspec.Struct, array_like=True, gc=False):
         return self.key.endswith(",goalie")
 
     # -- values
-    def _nums(self) -> list[float]:
-        out = []
-        for v in (self.v0, self.v1, self.v2, self.v3, self.v4, self.v5, self.v6, self.v7):
-            if v is None or isinstance(v, str):
-                break
-            out.append(v)
-        return out
-
     @property
     def values(self) -> list[float | str]:
         """All raw values in wire order."""
