@@ -241,8 +241,8 @@ def main() -> None:
           f"bytes/player/cycle + think)")
     print(f"  ratio:           {100.0 * s_med / f_med:8.1f} %  (target >= 50 %)")
     sc, fc = statistics.median(srv_cpu) * 1e6, statistics.median(flo_cpu) * 1e6
-    print(f"  CPU per cycle:   server {sc:.0f} us, floor {fc:.0f} us  (floor/server "
-          f"{100.0 * fc / sc:.1f} %: the same ratio on an idle machine)")
+    print(f"  CPU per cycle:   server {sc:.0f} us, floor {fc:.0f} us  (less sensitive to "
+          f"machine load than cycles/s)")
     print(f"  server peak RSS: {rss / 1024:8.1f} MB  (target <= 80 MB)")
 
 
