@@ -138,29 +138,40 @@ class Hear(_Msg, tag="hear"):
     team: str | None = None
 
     def text(self) -> str:
-        fields = {"t": self.time, "sender": self.sender, "msg": self.message, "team": self.team,
+        fields = {"time": self.time, "sender": self.sender, "message": self.message, "team": self.team,
                   "unum": self.unum, "dir": fmt_num(self.direction) if self.direction is not None else ""}
         return "(hear " + HEAR_FORMS[self.form][1].format_map(fields) + ")"
 
 
 _D = r"(-?\d+(?:\.\d+)?)"
-HEAR_FORMS: dict[str, tuple[re.Pattern, str, str]] = {
-    # name: (pattern of the text after "(hear " and before the final ")", template, sender)
-    "referee_first": (re.compile(rf"referee (-?\d+) (.*)", re.S), "referee {t} {msg}", "referee"),
-    "named_quoted": (re.compile(rf"(-?\d+) (referee|coach|self|online_coach_left|online_coach_right) \"(.*)\"", re.S),
-                     '{t} {sender} "{msg}"', ""),
-    "named": (re.compile(rf"(-?\d+) (referee|coach|self|online_coach_left|online_coach_right) (.*)", re.S),
-              "{t} {sender} {msg}", ""),
-    "our": (re.compile(rf"(-?\d+) {_D} our (\d+) \"(.*)\"", re.S), '{t} {dir} our {unum} "{msg}"', "our"),
-    "opp": (re.compile(rf"(-?\d+) {_D} opp \"(.*)\"", re.S), '{t} {dir} opp "{msg}"', "opp"),
-    "our_short": (re.compile(r"(-?\d+) our (\d+)"), "{t} our {unum}", "our"),
-    "opp_short": (re.compile(r"(-?\d+) opp"), "{t} opp", "opp"),
-    "player_quoted": (re.compile(rf"(-?\d+) {_D} \"(.*)\"", re.S), '{t} {dir} "{msg}"', "player"),
-    "player": (re.compile(rf"(-?\d+) {_D} (.*)", re.S), "{t} {dir} {msg}", "player"),
+_NAMED = "(referee|coach|self|online_coach_left|online_coach_right)"
+HEAR_FORMS: dict[str, tuple[re.Pattern, str, str, tuple[str, ...]]] = {
+    # name: (pattern of the text between "(hear " and the final ")", template, sender, group fields)
+    "referee_first": (re.compile(r"referee (-?\d+) (.*)", re.S), "referee {time} {message}", "referee",
+                      ("time", "message")),
+    "named_quoted": (re.compile(rf"(-?\d+) {_NAMED} \"(.*)\"", re.S), '{time} {sender} "{message}"', "",
+                     ("time", "sender", "message")),
+    "named": (re.compile(rf"(-?\d+) {_NAMED} (.*)", re.S), "{time} {sender} {message}", "",
+              ("time", "sender", "message")),
+    "our": (re.compile(rf"(-?\d+) {_D} our (\d+) \"(.*)\"", re.S), '{time} {dir} our {unum} "{message}"', "our",
+            ("time", "direction", "unum", "message")),
+    "opp": (re.compile(rf"(-?\d+) {_D} opp \"(.*)\"", re.S), '{time} {dir} opp "{message}"', "opp",
+            ("time", "direction", "message")),
+    "our_short": (re.compile(r"(-?\d+) our (\d+)"), "{time} our {unum}", "our", ("time", "unum")),
+    "opp_short": (re.compile(r"(-?\d+) opp"), "{time} opp", "opp", ("time",)),
+    "player_quoted": (re.compile(rf"(-?\d+) {_D} \"(.*)\"", re.S), '{time} {dir} "{message}"', "player",
+                      ("time", "direction", "message")),
+    "player": (re.compile(rf"(-?\d+) {_D} (.*)", re.S), "{time} {dir} {message}", "player",
+               ("time", "direction", "message")),
     "coach_hears_player": (re.compile(r"(-?\d+) \(p \"([^\"]*)\" (\d+)\) \"(.*)\"", re.S),
-                           '{t} (p "{team}" {unum}) "{msg}"', "player"),
+                           '{time} (p "{team}" {unum}) "{message}"', "player", ("time", "team", "unum", "message")),
 }
-"""Every hear layout, tried in this order (the first full match wins)."""
+"""Every hear layout, tried in this order (the first full match wins).  v1-v6 players get the
+unquoted forms, v7 ``player_quoted``/``named_quoted``, v8+ ``our``/``opp`` (short forms when the
+hear capacity is exhausted); trainers and online coaches get ``referee_first`` and
+``coach_hears_player``."""
+
+_HEAR_CONV = {"time": int, "direction": float, "unum": int, "message": str, "sender": str, "team": str}
 
 
 def parse_hear(data: bytes) -> Hear:
@@ -171,24 +182,12 @@ def parse_hear(data: bytes) -> Hear:
     if not (data.startswith(b"(hear ") and end > 7 and data[end - 1] == 0x29):
         raise ProtocolError("not a hear message", 0)
     inner = data[6:end - 1].decode("latin-1")
-    for form, (pattern, _tmpl, sender) in HEAR_FORMS.items():
+    for form, (pattern, _tmpl, sender, fields) in HEAR_FORMS.items():
         m = pattern.fullmatch(inner)
-        if m is None:
-            continue
-        g = m.groups()
-        if form == "referee_first":
-            return Hear(int(g[0]), form, "referee", g[1])
-        if form in ("named_quoted", "named"):
-            return Hear(int(g[0]), form, g[1], g[2])
-        if form == "our":
-            return Hear(int(g[0]), form, sender, g[3], float(g[1]), int(g[2]))
-        if form == "opp" or form in ("player_quoted", "player"):
-            return Hear(int(g[0]), form, sender, g[2], float(g[1]))
-        if form == "our_short":
-            return Hear(int(g[0]), form, sender, None, None, int(g[1]))
-        if form == "opp_short":
-            return Hear(int(g[0]), form, sender)
-        return Hear(int(g[0]), form, sender, g[3], None, int(g[2]), g[1])
+        if m is not None:
+            kw = {f: _HEAR_CONV[f](g) for f, g in zip(fields, m.groups())}
+            kw.setdefault("sender", sender)
+            return Hear(form=form, **kw)
     raise ProtocolError("unknown hear form", 6)
 
 
