@@ -1,0 +1,136 @@
+"""Unit tests of the server core without sockets: sense_body per version, connection rules,
+command semantics (clamping, one main action per cycle, say limits, freezes)."""
+
+from __future__ import annotations
+
+import pytest
+
+from protocol.params import PlayerParam, ServerParam, generate_player_types
+from server import commands, physics, roster
+from server.body import sense_body_message
+from server.world import World
+
+
+def _world(**params) -> World:
+    sp = ServerParam(**params)
+    pp = PlayerParam()
+    return World(sp, pp, generate_player_types(sp, pp, 1), seed=3)
+
+
+# The default-state sense_body of each format, as captured from rcssserver 19 (spec 5.1).
+SENSE_BODY_0 = {
+    3: "(sense_body 0 (view_mode high normal) (stamina 8000 1) (speed 0) (kick 0) (dash 0) "
+       "(turn 0) (say 0))",
+    5: "(sense_body 0 (view_mode high normal) (stamina 8000 1) (speed 0) (head_angle 0) "
+       "(kick 0) (dash 0) (turn 0) (say 0) (turn_neck 0))",
+    7: "(sense_body 0 (view_mode high normal) (stamina 8000 1) (speed 0 0) (head_angle 0) "
+       "(kick 0) (dash 0) (turn 0) (say 0) (turn_neck 0) (catch 0) (move 0) (change_view 0))",
+    9: "(sense_body 0 (view_mode high normal) (stamina 8000 1) (speed 0 0) (head_angle 0) "
+       "(kick 0) (dash 0) (turn 0) (say 0) (turn_neck 0) (catch 0) (move 0) (change_view 0) "
+       "(arm (movable 0) (expires 0) (target 0 0) (count 0)) (focus (target none) (count 0)) "
+       "(tackle (expires 0) (count 0)))",
+    13: "(sense_body 0 (view_mode high normal) (stamina 8000 1 130600) (speed 0 0) "
+        "(head_angle 0) (kick 0) (dash 0) (turn 0) (say 0) (turn_neck 0) (catch 0) (move 0) "
+        "(change_view 0) (arm (movable 0) (expires 0) (target 0 0) (count 0)) "
+        "(focus (target none) (count 0)) (tackle (expires 0) (count 0)) (collision none))",
+    19: "(sense_body 0 (view_mode high normal) (stamina 8000 1 130600) (speed 0 0) "
+        "(head_angle 0) (kick 0) (dash 0) (turn 0) (say 0) (turn_neck 0) (catch 0) (move 0) "
+        "(change_view 0) (change_focus 0) (arm (movable 0) (expires 0) (target 0 0) (count 0)) "
+        "(focus (target none) (count 0)) (tackle (expires 0) (count 0)) (collision none) "
+        "(foul (charged 0) (card none)) (focus_point 0 0))",
+}
+
+
+@pytest.mark.parametrize("version", sorted(SENSE_BODY_0))
+def test_sense_body_formats(version):
+    w = _world()
+    p = roster.add_player(w, "A", float(version), False)
+    assert sense_body_message(w, p) == SENSE_BODY_0[version].encode() + b"\0"
+
+
+def test_sense_body_after_pointto_attentionto_and_collision():
+    w = _world(player_rand=0.0)
+    a = roster.add_player(w, "A", 15.0, False)
+    b = roster.add_player(w, "A", 15.0, False)
+    commands.execute(w, a, b"(pointto 10 30)(attentionto our 2)\0")
+    a.collided = 3
+    text = sense_body_message(w, a).decode()
+    assert "(arm (movable 5) (expires 20) (target 10 30) (count 1))" in text
+    assert "(focus (target l 2) (count 1))" in text
+    assert "(collision (ball) (player))" in text
+    assert b.unum == 2
+
+
+def test_connection_rules():
+    w = _world()
+    assert roster.add_player(w, "A", 15.0, True).side == "l"
+    assert roster.add_player(w, "B", 15.0, False).side == "r"
+    with pytest.raises(roster.InitError, match="no_more_team"):
+        roster.add_player(w, "C", 15.0, False)
+    with pytest.raises(roster.InitError, match="no_more_player_or_goalie"):
+        roster.add_player(w, "A", 15.0, True)
+    with pytest.raises(roster.InitError, match="no_more_player_or_goalie"):
+        roster.add_player(w, "A", 20.0, False)
+    for _ in range(10):
+        roster.add_player(w, "A", 15.0, False)
+    with pytest.raises(roster.InitError, match="no_more_player_or_goalie"):
+        roster.add_player(w, "A", 15.0, False)
+    w.play_mode = "play_on"
+    with pytest.raises(roster.InitError, match="cannot_reconnect_while_playon"):
+        roster.reconnect_player(w, "A", 1)
+
+
+def test_one_main_action_and_clamping():
+    w = _world(player_rand=0.0)
+    w.play_mode = "play_on"
+    p = roster.add_player(w, "A", 15.0, False)
+    p.x, p.y = 0.0, 10.0
+    assert commands.execute(w, p, b"(turn 30)(dash 100)(turn_neck 500)(turn_neck 10)\0") == []
+    physics.step(w)
+    assert p.body == 30.0 and p.neck == 90.0  # turn_neck clamped, the second ignored
+    assert p.dash_count == 0 and p.turn_count == 1 and p.turn_neck_count == 1
+    commands.execute(w, p, b"(dash 1000 44.6)\0")
+    physics.step(w)
+    assert p.dash_count == 1 and p.stamina == 8000 - 100 + 45  # power clamped to 100
+    commands.execute(w, p, b"(dash -50)\0")  # min_dash_power 0: no effect, but counted
+    physics.step(w)
+    assert p.dash_count == 2 and p.stamina == 7945 + 45  # recovery only
+
+
+def test_say_limits_and_unquoted_say_swallows_the_rest():
+    w = _world()
+    p = roster.add_player(w, "A", 15.0, False)
+    commands.execute(w, p, b'(say "abcdefghijk")\0')  # 11 characters: dropped silently
+    assert p.say_count == 0 and not w.says
+    commands.execute(w, p, b"(say hi)(turn 10)\0")  # the say runs to the last ')': too long
+    assert p.say_count == 0 and p.turn_count == 0
+    commands.execute(w, p, b"(turn 10)(say hi)\0")
+    assert p.turn_count == 1 and w.says == [(p, "hi")]
+
+
+def test_tackle_freezes_main_actions_for_tackle_cycles():
+    w = _world(player_rand=0.0)
+    w.play_mode = "play_on"
+    p = roster.add_player(w, "A", 15.0, False)
+    p.x, p.y = 0.0, 0.0
+    w.ball.x, w.ball.y = 30.0, 0.0  # out of reach: the tackle fails, the freeze still holds
+    commands.execute(w, p, b"(tackle 0)\0")
+    for _ in range(9):
+        physics.step(w)
+        commands.execute(w, p, b"(dash 100)\0")
+    physics.step(w)
+    assert p.dash_count == 0 and p.tackle_expires == 0
+    commands.execute(w, p, b"(dash 100)\0")
+    physics.step(w)
+    assert p.tackle_count == 1 and p.dash_count == 1
+
+
+def test_bad_datagrams_never_raise():
+    w = _world()
+    p = roster.add_player(w, "A", 15.0, False)
+    for junk in [b"", b"\0", b"\xff\xfe(((", b"(dash nan)\0", b"(dash inf 10)\0",
+                 b"(turn 1e400)\0", b"(say \x01)\0", b")" * 100, b"(" * 5000 + b"\0",
+                 b"(dash (l 1 2) (l 3 4))\0", b"(ear (on our x y z))\0", b"(attentionto opp 99)\0"]:
+        replies = commands.execute(w, p, junk)
+        assert all(r.endswith(b"\0") for r in replies)
+    assert p.enabled
