@@ -261,3 +261,26 @@ def test_sigterm_exits_cleanly(start_server):
     s = start_server("server::synch_mode=true")
     assert "Simulator Random Seed:" in s.lines[0]
     assert s.terminate() == 0
+
+
+def test_monitor_and_online_coach_sessions(start_server, client_factory):
+    s = start_server("server::synch_mode=false")
+    p = client_factory(s.port)
+    _join(p, "Keepers")
+    m = client_factory(s.port)
+    m.send_init("(dispinit version 4)")
+    first, port = m.recv()
+    assert first.startswith("(server_param ") and port != s.port
+    show = m.until("(show ")
+    assert show.startswith("(show 0 (pm 1) (tm Keepers null 0 0) ((b) 0 0 0 0) ((l 1) 0 0x1 -3 -37")
+    m.send("(dispstart)")
+    assert p.until("(hear") == "(hear 0 referee kick_off_l)"
+    m.send("(dispfoo)")
+    assert m.until("(msg") == '(msg 0 1 "(error illegal_command_form)")'
+    oc = client_factory(s.olcoach_port)
+    oc.send_init("(init Nobody (version 15))")
+    assert oc.recv() == ("(error no_such_team)", s.olcoach_port)
+    oc2 = client_factory(s.olcoach_port)
+    oc2.send_init("(init Keepers (version 15))")
+    msg, port = oc2.recv()
+    assert msg == "(init l ok)" and port != s.olcoach_port
