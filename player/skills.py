@@ -18,6 +18,10 @@ INTERCEPT_HORIZON = 30
 PASS_END_SPEED = 1.2
 CONE_RATIO = 0.3
 HOLD_STEP = 60.0
+HOLD_DANGER = 5.0      # opponents nearer the ball than this make HoldBall move it
+HOLD_SPOTS = 18        # candidate ball spots round the body
+HOLD_MAX_SPEED = 1.0   # a faster ball could not be stopped next cycle
+HOLD_MOVE_COST = 0.1   # metres of opponent distance traded per metre of ball movement
 
 
 class Skills:
@@ -205,32 +209,48 @@ class Skills:
         self._kick_vel(act, delta, rate)
 
     def hold_ball(self, act: Actions, ratio: float = 0.7) -> None:
-        """HoldBall: keep the ball close, on the side away from the nearest opponent."""
+        """HoldBall: stay put and keep the ball where it is farthest from the opponents.
+
+        Candidate spots lie on a ring round my next position (at the kick_close_to_body
+        distance); each is scored by its distance to the nearest opponent's next position, less
+        a small cost for moving the ball.  Spots the ball cannot reach in one kick, or only so
+        fast that it could not be stopped on the next, are skipped.  With nobody within
+        HOLD_DANGER metres a controlled ball is left alone.
+        """
         wm = self.wm
         p = self.p
-        opp = None
-        best = 5.0
-        for o in wm.usable_opps():
-            d = abs(o.pos - wm.ball.pos)
-            if d < best:
-                opp, best = o, d
-        if opp is None:  # nobody near: leave a controlled ball where it is
-            if abs(wm.ball.vel) < 0.1 and abs(wm.ball.pos + wm.ball.vel - wm.next_pos()) < 0.85 * p.kickable_area:
-                return
-            rel_angle = norm_angle(angle_of(wm.ball.pos - wm.pos) - wm.body)
-        else:  # 45 degrees off the line away from the opponent, on the ball's current side
-            phi = angle_of(wm.pos - opp.pos)
-            cur = norm_angle(angle_of(wm.ball.pos - wm.pos) - phi)
-            side = 1.0 if cur >= 0 else -1.0
-            rel_angle = norm_angle(phi + 45.0 * side - wm.body)
-        place = wm.pos + polar(0.7, wm.body + rel_angle)
-        ball_next = wm.ball.pos + wm.ball.vel
-        if (abs(wm.ball.pos - place) < 0.3 and abs(wm.ball.vel) < 0.1
-                and abs(ball_next - wm.next_pos()) < 0.85 * p.kickable_area):
-            if opp is not None:  # in place: face away from the opponent meanwhile
-                self.turn_to_angle(act, angle_of(wm.pos - opp.pos))
+        ball = wm.ball
+        me = wm.next_pos()
+        ball_next = ball.pos + ball.vel
+        opps = [o.pos + o.vel for o in wm.usable_opps() if abs(o.pos - ball.pos) < HOLD_DANGER]
+        settled = abs(ball.vel) < 0.1 and abs(ball_next - me) < 0.85 * p.kickable_area
+        if not opps:
+            if not settled:
+                self.kick_close_to_body(act, norm_angle(angle_of(ball.pos - wm.pos) - wm.body), ratio)
             return
-        self.kick_close_to_body(act, rel_angle, ratio)
+        rate = self._rate()
+        if rate <= 0.0:
+            return
+        reach = p.maxpower * rate
+        radius = p.player_size + p.ball_size + ratio * p.kickable_margin
+
+        def score(spot: complex) -> float:
+            return min(abs(spot - q) for q in opps) - HOLD_MOVE_COST * abs(spot - ball_next)
+
+        best = ball_next if settled else None
+        best_s = score(ball_next) if settled else -1e9
+        for k in range(HOLD_SPOTS):
+            spot = me + polar(radius, k * (360.0 / HOLD_SPOTS))
+            v = spot - ball.pos
+            if abs(v) > HOLD_MAX_SPEED or abs(v - ball.vel) > reach:
+                continue
+            s_ = score(spot)
+            if s_ > best_s:
+                best, best_s = spot, s_
+        if best is None:
+            self.freeze_ball(act)
+        elif best is not ball_next:
+            self._kick_vel(act, (best - ball.pos) - ball.vel, rate)
 
     def kick_to(self, act: Actions, target: complex, end_speed: float = PASS_END_SPEED) -> bool:
         """PassBall: kick so the ball arrives at ``target`` at ``end_speed``.
