@@ -164,6 +164,12 @@ def datagram_text(data: bytes) -> tuple[str, bool]:
     return raw.decode("latin-1"), nul
 
 
+def _on_off(text: str) -> str | None:
+    """The ``on``/``off`` of ``(eye MODE)`` / ``(ear MODE)``, None if it is anything else."""
+    m = _ONOFF.match(text)
+    return m.group(1) if m and m.group(1) in ("on", "off") else None
+
+
 def _msg(text: str) -> bytes:
     return text.encode("latin-1") + b"\0"
 
@@ -271,11 +277,11 @@ class _Session:
         if com == "check_ball":
             return [_msg(f"(ok check_ball {world.time} {ball_pos_info(world)})")]
         if com == "eye":
-            m = _ONOFF.match(text)
-            if not m or m.group(1) not in ("on", "off"):
+            mode = _on_off(text)
+            if mode is None:
                 return [_msg("(error illegal_command_form)")]
-            self.eye = m.group(1) == "on"
-            return [_msg(f"(ok eye {m.group(1)})")]
+            self.eye = mode == "on"
+            return [_msg(f"(ok eye {mode})")]
         if com == "done":
             self.done = True
             return []
@@ -334,11 +340,11 @@ class Trainer(_Session):
             world.recover_all()
             return [_msg("(ok recover)\n")]
         if com == "ear":
-            m = _ONOFF.match(text)
-            if not m or m.group(1) not in ("on", "off"):
+            mode = _on_off(text)
+            if mode is None:
                 return [_msg("(error illegal_command_form)")]
-            self.ear = m.group(1) == "on"
-            return [_msg(f"(ok ear {m.group(1)})")]
+            self.ear = mode == "on"
+            return [_msg(f"(ok ear {mode})")]
         if com == "say":
             m = _SAY.match(text)
             if not m:

@@ -1,8 +1,6 @@
 """The coach process and the server's built-in keepaway referee give the same episode
 statistics for the same players (3 hold keepers vs 2 all-to-ball takers, synchronous mode)."""
 
-import os
-import signal
 import subprocess
 import sys
 import time
@@ -11,7 +9,7 @@ from statistics import mean
 
 from coach.rules import parse_kwy
 from protocol.sexp import parse1
-from tests.test_trainer_e2e import Client, free_ports
+from tests.test_trainer_e2e import Client, free_ports, stop
 
 ROOT = Path(__file__).resolve().parents[1]
 EPISODES = 25
@@ -28,17 +26,7 @@ def _spawn(argv, log):
 
 def _kill(procs):
     for p in procs:
-        if p.poll() is None:
-            try:
-                os.killpg(p.pid, signal.SIGTERM)
-            except ProcessLookupError:
-                pass
-    for p in procs:
-        try:
-            p.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait()
+        stop(p)
 
 
 def _wait_connected(port: int, side: str, n: int, kick_off: bool = False,

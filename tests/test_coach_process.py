@@ -2,8 +2,6 @@
 built from server.trainer (no physics: the test moves the ball itself), so that the coach
 process, its .kwy and its restart behaviour are checked independently of the full server."""
 
-import os
-import signal
 import socket
 import subprocess
 import sys
@@ -12,7 +10,8 @@ from pathlib import Path
 
 from coach.rules import Region, kwy_header, parse_kwy
 from server.trainer import accept_trainer
-from tests.test_monitor_show import capture_world
+from tests.test_monitor_show import capture_world, keepaway_teams
+from tests.test_trainer_e2e import stop
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -22,16 +21,7 @@ class MiniServer:
 
     def __init__(self):
         self.world = capture_world(coach=True, synch_mode=True)
-        w = self.world
-        w.team_l, w.team_r = "keepers", "takers"
-        for side, n, team in (("l", 3, "keepers"), ("r", 2, "takers")):
-            for u in range(1, 12):
-                p = w.player(side, u)
-                p.enabled = u <= n
-                p.version = 12.0 if u <= n else 0.0
-                p.team = team if u <= n else ""
-                p.goalie = False
-                p.x, p.y = p.parking_spot()
+        keepaway_teams(self.world, 3, 2)
         self.port_sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.port_sock.bind(("127.0.0.1", 0))
         self.port = self.port_sock.getsockname()[1]
@@ -100,16 +90,6 @@ def start_coach(port, log, *extra):
                              "--field", "20", "--log", str(log), "--port", str(port),
                              "--seed", "3", *extra],
                             cwd=ROOT, start_new_session=True, stderr=subprocess.PIPE)
-
-
-def stop(proc):
-    if proc.poll() is None:
-        os.killpg(proc.pid, signal.SIGTERM)
-        try:
-            proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
 
 
 def run_episodes(srv, n_cycles, push_every=True):

@@ -5,7 +5,7 @@ from pathlib import Path
 from coach.rules import kwy_header, Region
 from server.keepaway import KeepawayReferee
 from server.trainer import set_play_mode
-from tests.test_monitor_show import capture_world
+from tests.test_monitor_show import capture_world, keepaway_teams
 
 
 def keepaway_world(tmp_path, keepers=3, takers=2, **over):
@@ -13,16 +13,10 @@ def keepaway_world(tmp_path, keepers=3, takers=2, **over):
                   keepaway_log_fixed_name="k")
     params.update(over)
     w = capture_world(**params)
-    for side, n, team in (("l", keepers, "keepers"), ("r", takers, "takers")):
-        for u in range(1, 12):
-            p = w.player(side, u)
-            p.enabled = u <= n
-            p.version = 12.0 if u <= n else 0.0
-            p.team = team if u <= n else ""
-            p.goalie = False
-            p.body = 33.0
-            p.stamina = 100.0
-    w.team_l, w.team_r = "keepers", "takers"
+    keepaway_teams(w, keepers, takers)
+    for p in w.enabled_players():
+        p.body = 33.0
+        p.stamina = 100.0
     ref = KeepawayReferee(w)
     w.referees.append(ref)
     return w, ref

@@ -30,6 +30,19 @@ def capture_world(**sp_over) -> World:
     return w
 
 
+def keepaway_teams(w: World, keepers: int, takers: int) -> None:
+    """Replace the players by ``keepers`` (left, team keepers) and ``takers`` (right, takers)."""
+    w.team_l, w.team_r = "keepers", "takers"
+    for side, n, team in (("l", keepers, "keepers"), ("r", takers, "takers")):
+        for u in range(1, 12):
+            p = w.player(side, u)
+            p.enabled = u <= n
+            p.version = 12.0 if u <= n else 0.0
+            p.team = team if u <= n else ""
+            p.goalie = False
+            p.x, p.y = p.parking_spot()
+
+
 def first_show(name: str) -> bytes:
     for line in (CONF / name).read_text().splitlines():
         parts = line.split(" ", 3)

@@ -3,22 +3,20 @@ replies captured from rcssserver 19 (conformance/trainer_v15.txt, bad_input_trai
 
 import pytest
 
-from protocol.params import PlayerParam, ServerParam, generate_player_types
-from server.trainer import OnlineCoach, Trainer, accept_online_coach, accept_trainer
+from server.trainer import OnlineCoach, accept_online_coach, accept_trainer
 from server.world import World
+from tests.test_monitor_show import capture_world
 
 
 def make_world(**sp_over) -> World:
-    sp = ServerParam()
-    for k, v in sp_over.items():
-        sp.set(k, v)
-    pp = PlayerParam()
-    w = World(sp, pp, generate_player_types(sp, pp, seed=1), seed=1)
+    """One player, Keepers 1, at (-5, -5), as in trainer_v15.txt."""
+    w = capture_world(**sp_over)
+    for p in w.players:
+        p.enabled, p.version, p.team = False, 0.0, ""
     p = w.player("l", 1)
-    p.team, p.version, p.enabled = "Keepers", 15.0, True
+    p.team, p.version, p.enabled, p.goalie = "Keepers", 15.0, True, False
     p.x, p.y = -5.0, -5.0
-    w.team_l = "Keepers"
-    w.recover_all()
+    w.team_l, w.team_r = "Keepers", ""
     return w
 
 

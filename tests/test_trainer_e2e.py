@@ -60,40 +60,57 @@ class Client:
         self.s.close()
 
 
-@pytest.fixture
-def server(tmp_path):
-    port, cport, oport = free_ports(3)
+def start_server(*params: str, stderr=subprocess.DEVNULL):
+    """``python -m server`` on three free loopback ports; returns (process, ports)."""
+    ports = free_ports(3)
     proc = subprocess.Popen(
-        [sys.executable, "-m", "server", f"server::port={port}", f"server::coach_port={cport}",
-         f"server::olcoach_port={oport}", "server::coach=1", "server::game_logging=0",
-         "server::text_logging=0", "server::keepaway_logging=0"],
-        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    try:
-        time.sleep(0.3)
-        yield port, cport, oport
-    finally:
-        if proc.poll() is None:
+        [sys.executable, "-m", "server", f"server::port={ports[0]}",
+         f"server::coach_port={ports[1]}", f"server::olcoach_port={ports[2]}", *params],
+        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=stderr)
+    return proc, ports
+
+
+def stop(proc) -> None:
+    """SIGTERM the process group, SIGKILL it if it does not end within 5 s."""
+    if proc.poll() is None:
+        try:
             os.killpg(proc.pid, signal.SIGTERM)
-            try:
-                proc.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+        except ProcessLookupError:
+            return
+        try:
+            proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
 
 
-def connect_trainer(cport, timeout=10.0):
-    t = Client(cport)
+def first_reply(client, init: str, timeout: float = 10.0):
+    """Send ``init`` until the (starting) server answers; the reply text and its address."""
     end = time.monotonic() + timeout
     while time.monotonic() < end:
-        t.send_init("(init (version 15))")
+        client.send_init(init)
         try:
-            text, addr = t.recv(0.3)
+            return client.recv(0.3)
         except socket.timeout:
             continue
-        assert text == "(init ok)"
-        t.peer = addr
-        return t
-    raise AssertionError("no trainer init reply")
+    raise AssertionError(f"no reply to {init!r}")
+
+
+@pytest.fixture
+def server():
+    proc, ports = start_server("server::coach=1", "server::game_logging=0",
+                               "server::text_logging=0", "server::keepaway_logging=0")
+    try:
+        yield ports
+    finally:
+        stop(proc)
+
+
+def connect_trainer(cport):
+    t = Client(cport)
+    text, t.peer = first_reply(t, "(init (version 15))")
+    assert text == "(init ok)"
+    return t
 
 
 def test_trainer_and_monitor_over_udp(server):
@@ -152,47 +169,27 @@ def test_trainer_and_monitor_over_udp(server):
             c.close()
 
 
-def test_trainer_refused_without_coach_mode(tmp_path):
-    port, cport, oport = free_ports(3)
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "server", f"server::port={port}", f"server::coach_port={cport}",
-         f"server::olcoach_port={oport}", "server::game_logging=0", "server::text_logging=0"],
-        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+def test_trainer_refused_without_coach_mode():
+    proc, (_port, cport, _oport) = start_server("server::game_logging=0", "server::text_logging=0")
     t = Client(cport)
     try:
-        end = time.monotonic() + 10
-        while time.monotonic() < end:
-            t.send_init("(init (version 15))")
-            try:
-                text, addr = t.recv(0.3)
-                break
-            except socket.timeout:
-                continue
+        text, _ = first_reply(t, "(init (version 15))")
         assert text == "(error connected_offline_coach_without_coach_mode)"
         assert proc.poll() is None  # bad input never kills the server
     finally:
         t.close()
-        os.killpg(proc.pid, signal.SIGTERM)
-        try:
-            proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+        stop(proc)
 
 
 def test_game_log_complete_after_sigterm(tmp_path):
     """A real-time server with game logging: the trainer starts play, SIGTERM, the .rcg is whole."""
     from server.gamelog import read_rcg
 
-    port, cport, oport = free_ports(3)
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "server", f"server::port={port}", f"server::coach_port={cport}",
-         f"server::olcoach_port={oport}", "server::coach=1", "server::game_logging=1",
-         f"server::game_log_dir={tmp_path}", "server::game_log_fixed=1",
-         "server::game_log_fixed_name=g", "server::text_logging=1",
-         f"server::text_log_dir={tmp_path}", "server::text_log_fixed=1",
-         "server::text_log_fixed_name=g", "server::keepaway_logging=0"],
-        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc, (_port, cport, _oport) = start_server(
+        "server::coach=1", "server::game_logging=1", f"server::game_log_dir={tmp_path}",
+        "server::game_log_fixed=1", "server::game_log_fixed_name=g", "server::text_logging=1",
+        f"server::text_log_dir={tmp_path}", "server::text_log_fixed=1",
+        "server::text_log_fixed_name=g", "server::keepaway_logging=0")
     t = None
     try:
         t = connect_trainer(cport)
@@ -208,9 +205,7 @@ def test_game_log_complete_after_sigterm(tmp_path):
     finally:
         if t:
             t.close()
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+        stop(proc)
     rcg = read_rcg((tmp_path / "g.rcg").read_text())
     kinds = [k for k, _ in rcg]
     assert kinds[0] == "header" and kinds.count("show") >= 4
