@@ -85,8 +85,9 @@ def _atomic_write(path: str, write) -> None:
 
 
 def read_config(path: str) -> dict:
-    """The configuration stored in a weights file."""
-    return _read(path)[0]
+    """The configuration stored in a weights file, plus its episode count as "episodes"."""
+    config, arrays = _read(path)
+    return dict(config, episodes=int(arrays["counters"][3]))
 
 
 def _read(path: str) -> tuple[dict, dict]:

@@ -1,0 +1,86 @@
+"""Learning keepers on the real stack: every keeper's episodes end (end_episode reaches the
+learner), so its weights file records several episodes. Once with the server's built-in
+keepaway referee, once through `python -m launch` (our coach process referees)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from launch.ports import free_base_port
+from player.learning.weights import WeightsError, read_config
+
+ROOT = Path(__file__).resolve().parent.parent
+KEEPAWAY = ["server::keepaway=true", "server::keepaway_start=1", "server::synch_mode=true",
+            "server::half_time=-1", "server::use_offside=false",
+            "server::forbid_kick_off_offside=false", "server::stamina_inc_max=3500",
+            "server::keepaway_length=20", "server::keepaway_width=20"]
+MIN_EPISODES = 5
+
+
+def _episodes(path: Path) -> int:
+    """Episodes recorded in a keeper's weights file (0 while it does not exist)."""
+    try:
+        return int(read_config(str(path))["episodes"])
+    except (WeightsError, OSError, KeyError):
+        return 0
+
+
+def _kill(procs) -> None:
+    for p in procs:
+        if p.poll() is None:
+            try:
+                os.killpg(p.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        p.wait(timeout=10)
+
+
+def test_builtin_referee_ends_learning_episodes(start_server, tmp_path):
+    server = start_server(*KEEPAWAY)
+    common = ["--host", "127.0.0.1", "--port", str(server.port), "--keepers", "3", "--takers", "2",
+              "--field", "20"]
+    procs = []
+    try:
+        for u in (1, 2, 3):
+            procs.append(subprocess.Popen(
+                [sys.executable, "-m", "player.keeper", *common, "--policy", "learned",
+                 "--seed", str(u), "--weights", str(tmp_path / f"keeper-{u}.w"),
+                 "--save-every", str(MIN_EPISODES)],
+                cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL))
+        time.sleep(0.5)
+        for u in (1, 2):
+            procs.append(subprocess.Popen(
+                [sys.executable, "-m", "player.taker", *common, "--policy", "handcoded"],
+                cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL))
+        files = [tmp_path / f"keeper-{u}.w" for u in (1, 2, 3)]
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and max(_episodes(f) for f in files) < MIN_EPISODES:
+            time.sleep(0.5)
+        assert max(_episodes(f) for f in files) >= MIN_EPISODES
+    finally:
+        _kill(procs)
+
+
+def test_launch_run_ends_learning_episodes(tmp_path):
+    run = tmp_path / "run"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "launch", "--keepers", "3", "--takers", "2", "--field", "20",
+         "--episodes", "20", "--port", str(free_base_port()), "--run-dir", str(run),
+         "--seed", "3", "--quiet"],
+        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        proc.wait(timeout=150)
+    finally:
+        _kill([proc])
+    counts = [_episodes(run / "weights" / f"keeper-{u}.w") for u in (1, 2, 3)]
+    assert max(counts) >= MIN_EPISODES, (
+        f"learning keepers saw no episode end in a 20-episode launch run (episodes per keeper "
+        f"{counts}): the coach's reset reaches players as (hear T coach \"training Keepaway 1\"), "
+        f"which the keeper must treat like the referee's (hear T referee training Keepaway 1)")
