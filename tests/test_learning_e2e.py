@@ -82,5 +82,7 @@ def test_launch_run_ends_learning_episodes(tmp_path):
     counts = [_episodes(run / "weights" / f"keeper-{u}.w") for u in (1, 2, 3)]
     assert max(counts) >= MIN_EPISODES, (
         f"learning keepers saw no episode end in a 20-episode launch run (episodes per keeper "
-        f"{counts}): the coach's reset reaches players as (hear T coach \"training Keepaway 1\"), "
-        f"which the keeper must treat like the referee's (hear T referee training Keepaway 1)")
+        f"{counts}). rcssserver delivers a trainer's (say training Keepaway 1) to v7+ players as "
+        f"(hear T referee \"training Keepaway 1\") (server/hear.py sends 'coach' instead), and "
+        f"the keeper must accept the quoted form as well as the built-in referee's unquoted one "
+        f"(player/client.py)")
