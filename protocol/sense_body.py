@@ -80,9 +80,6 @@ class SenseBody(msgspec.Struct, gc=False):
     focus_dir: float | None = None
 
 
-_STR_FIELDS = {"view_quality", "view_width", "focus_target", "collision", "card"}
-_FLOAT_FIELDS = {"stamina", "effort", "capacity", "speed", "speed_dir", "head_angle", "arm_dist",
-                 "arm_dir", "focus_dist", "focus_dir"}
 _GROUP = {
     "focus_target": r"(none|[lr] \d+)",
     "collision": r"(none|\([a-z]+\)(?: \([a-z]+\))*)",
@@ -95,8 +92,8 @@ def _templates(version: int) -> tuple[str, ...]:
 
 
 @lru_cache(maxsize=None)
-def _layout(version: int) -> tuple[re.Pattern, tuple, str, tuple[str, ...]]:
-    """Compiled parse pattern, converters, %-format string and field names for one version."""
+def _layout(version: int) -> tuple[re.Pattern, str, tuple[str, ...]]:
+    """Compiled parse pattern, %-format string and field names for one version."""
     names: list[str] = []
     regex = [r"\(sense_body (-?\d+)"]
     fmt = ["(sense_body %d"]
@@ -114,12 +111,7 @@ def _layout(version: int) -> tuple[re.Pattern, tuple, str, tuple[str, ...]]:
         fmt.append(tmpl[pos:])
     regex.append(r"\)\x00?\Z")
     fmt.append(")")
-    convs = tuple(_bytes_str if n in _STR_FIELDS else float if n in _FLOAT_FIELDS else int for n in names)
-    return re.compile("".join(regex).encode()), convs, "".join(fmt), tuple(names)
-
-
-def _bytes_str(text: bytes) -> str:
-    return text.decode("ascii")
+    return re.compile("".join(regex)), "".join(fmt), ("time", *names)
 
 
 _LAYOUT_VERSIONS = (19, 18, 14, 13, 12, 8, 7, 6, 5, 1)
@@ -129,25 +121,28 @@ _LAYOUT_VERSIONS = (19, 18, 14, 13, 12, 8, 7, 6, 5, 1)
 def parse_sense_body(data: bytes, version: int | None = None) -> SenseBody:
     """Parse a sense_body as sent to a client of ``version`` (None: detect the layout);
     :class:`ProtocolError` if malformed."""
+    try:
+        text = data.decode("ascii")
+    except UnicodeDecodeError:
+        raise ProtocolError("non-ASCII sense_body", 0) from None
     for v in (version,) if version is not None else _LAYOUT_VERSIONS:
-        pattern, convs, _fmt, names = _layout(v)
-        m = pattern.match(data)
+        pattern, _fmt, names = _layout(v)
+        m = pattern.match(text)
         if m is not None:
             break
     else:
         raise ProtocolError(f"not a {'v%d ' % version if version else ''}sense_body", 0)
-    groups = m.groups()
-    try:
-        return SenseBody(int(groups[0]), **{n: c(g) for n, c, g in zip(names, convs, groups[1:])})
-    except (ValueError, UnicodeDecodeError) as e:
+    try:  # msgspec converts the number texts to the field types in C
+        return msgspec.convert(dict(zip(names, m.groups())), SenseBody, strict=False)
+    except msgspec.ValidationError as e:
         raise ProtocolError(f"bad sense_body value: {e}", 0) from None
 
 
 def format_sense_body(sb: SenseBody, version: int = 19, nul: bool = True) -> bytes:
     """Encode ``sb`` as rcssserver sends it to a client of ``version``."""
-    _pattern, _convs, fmt, names = _layout(version)
+    _pattern, fmt, names = _layout(version)
     values = [sb.time]
-    for name in names:
+    for name in names[1:]:
         v = getattr(sb, name)
         if v is None:
             raise ValueError(f"v{version} sense_body needs {name}")
