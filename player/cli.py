@@ -27,5 +27,7 @@ def base_parser(prog: str, team: str, description: str) -> argparse.ArgumentPars
                     help="exit after this many seconds without a server (default 120)")
     ap.add_argument("--trace", default=None, metavar="FILE",
                     help="write one line per cycle with the world model and the commands (debugging)")
+    ap.add_argument("--record", default=None, metavar="FILE",
+                    help="write every message received from the server, one per line (for replay)")
     return ap
 

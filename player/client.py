@@ -45,7 +45,7 @@ class Client:
     def __init__(self, host: str, port: int, team: str, version: float, wm: WorldModel,
                  agent: Agent, on_reconnect: Callable[[], None] | None = None,
                  rt_wait: float = 0.03, idle_timeout: float = 5.0, give_up: float = 120.0,
-                 trace: str | None = None) -> None:
+                 trace: str | None = None, record: str | None = None) -> None:
         self.addr = (host, port)
         self.team = team
         self.version = version
@@ -64,6 +64,7 @@ class Client:
         self.decide_time = 0.0
         self.on_connect: Callable[[], object] | None = None
         self.trace = open(trace, "w", buffering=1 << 16) if trace else None
+        self.record = open(record, "w", buffering=1 << 16) if record else None
 
     # ------------------------------------------------------------------ connection
     def _send(self, text: str) -> None:
@@ -161,7 +162,10 @@ class Client:
             last = time.monotonic()
             if src != self.server:
                 continue
-            if self._handle(data.rstrip(b"\0").decode("latin-1", "replace")):
+            text = data.rstrip(b"\0").decode("latin-1", "replace")
+            if self.record is not None:
+                self.record.write(text.replace("\n", " ") + "\n")
+            if self._handle(text):
                 return True
 
     def _handle(self, text: str) -> bool:

@@ -30,7 +30,8 @@ def main(argv: list[str] | None = None) -> int:
     wm = make_world(args.team, args.keepers, args.takers, RULES[args.confidence])
     agent = KeeperAgent(wm, policy, args.keepers, args.takers, (args.field, args.field))
     client = Client(args.host, args.port, args.team, args.version, wm, agent,
-                    rt_wait=args.rt_wait, give_up=args.give_up, trace=args.trace)
+                    rt_wait=args.rt_wait, give_up=args.give_up, trace=args.trace,
+                    record=args.record)
     client.on_connect = lambda: wm.side == "r" and log(
         "keeper: connected on the right side: the keepaway referee will treat this team as "
         "takers (start the keepers before the takers)")

@@ -18,7 +18,8 @@ def main(argv: list[str] | None = None) -> int:
     wm = make_world(args.team, args.takers, args.keepers, RULES[args.confidence])
     agent = TakerAgent(wm, args.policy, args.seed)
     return Client(args.host, args.port, args.team, args.version, wm, agent,
-                  rt_wait=args.rt_wait, give_up=args.give_up, trace=args.trace).run()
+                  rt_wait=args.rt_wait, give_up=args.give_up, trace=args.trace,
+                    record=args.record).run()
 
 
 if __name__ == "__main__":
