@@ -63,6 +63,8 @@ class Server:
         self._coach_ep: Endpoint | None = None
         self.by_addr: dict[tuple[int, Any], Session] = {}
         self.player_sessions: list[Session | None] = [None] * 22
+        self.active: list[Session] = []
+        """The player sessions in index order (l1..r11), rebuilt when one opens or closes."""
         self.monitors: list[Session] = []
         self.trainer: Session | None = None
         self.coaches: list[Session] = []
@@ -73,6 +75,7 @@ class Server:
         self.awaiting: set[Session] = set()
         self.done: set[Session] = set()
         self._timeout: asyncio.TimerHandle | None = None
+        self._deadline = 0.0
         self._post_think: list[str] = []
         self.missed_in_row = 0
         self.stopped: asyncio.Event | None = None  # created in start()
@@ -179,6 +182,7 @@ class Server:
             return
         s = self._new_session("player", p, addr, p.version)
         self.player_sessions[p.index] = s
+        self._rebuild_active()
         s.send(head)
         for msg in self._param_messages(p):
             s.send(msg)
@@ -296,6 +300,7 @@ class Server:
         if s.kind == "player":
             if self.player_sessions[s.obj.index] is s:
                 self.player_sessions[s.obj.index] = None
+                self._rebuild_active()
         elif s.kind == "monitor":
             if s in self.monitors:
                 self.monitors.remove(s)
@@ -307,6 +312,9 @@ class Server:
         if s in self.awaiting:
             self.awaiting.discard(s)
             self._check_all_done()
+
+    def _rebuild_active(self) -> None:
+        self.active = [s for s in self.player_sessions if s is not None]
 
     # ------------------------------------------------------------------ referee / hear
 
@@ -357,8 +365,8 @@ class Server:
 
     def run_buffered(self) -> None:
         """Execute the datagrams buffered during a think phase, in the fixed order."""
-        for s in self.player_sessions:
-            if s is not None and s.pending:
+        for s in self.active:
+            if s.pending:
                 batch, s.pending = s.pending, []
                 for data in batch:
                     self._execute(s, data)
@@ -384,12 +392,9 @@ class Server:
             self.logs.record(world)
         physics.end_step(world)
         self._flush_referee()
-        ps = self.player_sessions
         fs_l = world.sp.fullstate_l
         fs_r = world.sp.fullstate_r
-        for s in ps:
-            if s is None:
-                continue
+        for s in self.active:
             p = s.obj
             if p.enabled:
                 s.send(sense_body_message(world, p))
@@ -407,9 +412,7 @@ class Server:
         world = self.world
         synch = ev == "synch_see"
         rng = world.rng_see
-        for s in self.player_sessions:
-            if s is None:
-                continue
+        for s in self.active:
             p = s.obj
             if p.enabled and p.synch_see == synch and see_timing.visual_due(p):
                 s.send(see.see_message(world, p, rng))
@@ -457,10 +460,7 @@ class Server:
     def send_think(self) -> None:
         if self.stopped is not None and self.stopped.is_set():
             return
-        awaiting = set()
-        for s in self.player_sessions:
-            if s is not None and s.obj.enabled:
-                awaiting.add(s)
+        awaiting = {s for s in self.active if s.obj.enabled}
         for s in self._coach_sessions():
             if s.obj.eye:
                 awaiting.add(s)
@@ -469,9 +469,24 @@ class Server:
         self.awaiting = awaiting - self.done
         self.thinking = True
         if not self.awaiting:
-            self.loop.call_soon(self.synch_cycle)
+            # Nobody to wait for: go on, but at most 100 cycles/s so that an empty server does
+            # not spin a core (rcssserver busy-loops here).
+            self.loop.call_later(0.01, self.synch_cycle)
             return
-        self._timeout = self.loop.call_later(MISSED_TIMEOUT, self._missed)
+        self._deadline = self.loop.time() + MISSED_TIMEOUT
+        if self._timeout is None:
+            self._timeout = self.loop.call_at(self._deadline, self._watchdog)
+
+    def _watchdog(self) -> None:
+        """One timer for all cycles: it re-arms itself to the current think deadline instead of
+        a timer being made and cancelled every cycle."""
+        self._timeout = None
+        if not self.thinking:
+            return
+        if self.loop.time() < self._deadline - 0.001:
+            self._timeout = self.loop.call_at(self._deadline, self._watchdog)
+            return
+        self._missed()
 
     def _mark_done(self, s: Session) -> None:
         self.done.add(s)
@@ -482,16 +497,10 @@ class Server:
     def _check_all_done(self) -> None:
         if self.thinking and not self.awaiting:
             self.thinking = False
-            if self._timeout is not None:
-                self._timeout.cancel()
-                self._timeout = None
             self.missed_in_row = 0
             self.synch_cycle()
 
     def _missed(self) -> None:
-        self._timeout = None
-        if not self.thinking:
-            return
         self.missed_in_row += 1
         names = ", ".join(f"{s.obj.team} {s.obj.unum}" if s.kind == "player" else s.kind
                           for s in self.awaiting)
