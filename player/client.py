@@ -188,8 +188,13 @@ class Client:
             self._act(done=True)
         elif text.startswith("(hear "):
             parts = text[6:].rstrip(")").split(None, 2)
-            if len(parts) == 3 and parts[1] == "referee":
-                wm.on_referee(parts[2])
+            if len(parts) == 3:
+                if parts[1] == "referee":
+                    wm.on_referee(parts[2])
+                elif parts[1] == "coach":
+                    # The trainer's say (our coach's reset); the original UvA parser treats
+                    # any trainer message as an episode reset (keepaway-players.md 2.5).
+                    wm.reset_episode()
         elif text.startswith("(server_param"):
             try:
                 wm.p.set_server(ServerParam.from_message(text.encode("latin-1")))
