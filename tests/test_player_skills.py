@@ -1,0 +1,182 @@
+"""Skills on scripted situations.
+
+* PassBall: the kicks PassBall issues, applied with rcssserver's kick rules (written out here
+  from the protocol spec, noise off), send the ball past the receiver within kickable range at
+  about the pass end speed, from several ball spots and for receivers in several directions.
+* HoldBall: one keeper holding against one charging taker on our server, episodes run by the
+  coach; the taker needs about 15 cycles to reach the ball, and episodes must last >= 24
+  cycles on average (measured about 29), i.e. the keeper keeps the ball for several cycles
+  after the taker arrives.
+* The benchmark policies' choices on hand-made state vectors.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from player.actions import Actions
+from player.confidence import RULES
+from player.geometry import polar
+from player.params import Params
+from player.policies.factory import make_keeper_policy
+from player.policies.handcoded import HandCodedPolicy
+from player.skills import Skills
+from player.worldmodel import WorldModel
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _world(ball_rel: complex, body: float = 0.0) -> WorldModel:
+    wm = WorldModel(Params(), "keepers", 3, 2, RULES["paper"])
+    wm.unum = 1
+    wm.time = 100
+    wm.pos, wm.vel, wm.body, wm.neck = 0j, 0j, body, 0.0
+    wm.ball.pos, wm.ball.vel, wm.ball.seen = ball_rel, 0j, 100
+    return wm
+
+
+def _apply_kick(wm: WorldModel, act: Actions) -> None:
+    """rcssserver's kick (spec 3.2) and ball step (4.3), noise off."""
+    p = wm.p
+    power, direction = act.kick
+    rel = wm.ball.pos - wm.pos
+    dir_diff = abs(math.remainder(math.degrees(math.atan2(rel.imag, rel.real)) - wm.body, 360.0))
+    dist_ball = abs(rel) - p.player_size - p.ball_size
+    eff = power * p.kick_power_rate * (1 - 0.25 * dir_diff / 180 - 0.25 * dist_ball / p.kickable_margin)
+    acc = polar(eff, wm.body + direction)
+    if abs(acc) > p.ball_accel_max:
+        acc *= p.ball_accel_max / abs(acc)
+    v = wm.ball.vel + acc
+    if abs(v) > p.ball_speed_max:
+        v *= p.ball_speed_max / abs(v)
+    wm.ball.pos += v
+    wm.ball.vel = v * p.ball_decay
+
+
+@pytest.mark.parametrize("ball_rel", [0.6 + 0j, 0.5 + 0.5j, -0.3 + 0.7j])
+@pytest.mark.parametrize("target", [5 + 0j, 10 + 6j, -8 + 4j, 3 - 14j])
+def test_pass_reaches_receiver(ball_rel, target):
+    wm = _world(ball_rel)
+    sk = Skills(wm)
+    for _ in range(4):  # the pass may first reposition the ball (a multi-kick pass)
+        act = Actions()
+        sent = sk.kick_to(act, target)
+        assert act.kick is not None
+        _apply_kick(wm, act)
+        if sent:
+            break
+    else:
+        pytest.fail("the pass never left")
+    best, speed_there = 1e9, None
+    pos, vel = wm.ball.pos, wm.ball.vel
+    for _ in range(60):
+        d = abs(pos - target)
+        if d < best:
+            best, speed_there = d, abs(vel)
+        pos += vel
+        vel *= wm.p.ball_decay
+    assert best < wm.p.kickable_area
+    assert 0.6 < speed_there / wm.p.ball_decay < 2.0  # about the 1.2 m/cycle end speed
+
+
+def test_hold_ball_keeps_the_ball_still_without_opponents():
+    wm = _world(0.8 + 0.1j)
+    act = Actions()
+    Skills(wm).hold_ball(act)
+    assert act.kick is None  # a settled ball with nobody near is left alone
+
+
+def test_hold_ball_moves_the_ball_away_from_a_close_taker():
+    wm = _world(0.8 + 0j)
+    t = wm.opps[1]
+    t.pos, t.vel, t.seen = 2.0 + 0j, -0.5 + 0j, 100
+    act = Actions()
+    Skills(wm).hold_ball(act)
+    assert act.kick is not None
+    _apply_kick(wm, act)
+    assert abs(wm.ball.pos - wm.pos) < wm.p.kickable_area
+    assert abs(wm.ball.pos - (t.pos + t.vel)) > abs(0.8 - (t.pos + t.vel)) + 0.3
+
+
+def _spawn(args: list[str], log: Path) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, *args], cwd=ROOT, stdout=log.open("w"),
+                            stderr=subprocess.STDOUT, start_new_session=True,
+                            env=dict(os.environ, PYTHONPATH=str(ROOT)))
+
+
+@pytest.mark.timeout(90)
+def test_hold_ball_against_one_charging_taker(start_server, tmp_path):
+    server = start_server("server::synch_mode=true", "server::coach=true")
+    kwy = tmp_path / "k.kwy"
+    procs = []
+    try:
+        common = ["--port", str(server.port), "--keepers", "1", "--takers", "1"]
+        procs.append(_spawn(["-m", "player.keeper", *common, "--policy", "hold"], tmp_path / "k.log"))
+        deadline = time.monotonic() + 20
+        while "connected as l" not in (tmp_path / "k.log").read_text():
+            assert time.monotonic() < deadline
+            time.sleep(0.1)
+        procs.append(_spawn(["-m", "player.taker", *common, "--policy", "all-to-ball"], tmp_path / "t.log"))
+        procs.append(_spawn(["-m", "coach", "--port", str(server.coach_port), "--keepers", "1",
+                             "--takers", "1", "--log", str(kwy), "--seed", "3"], tmp_path / "c.log"))
+        durations: list[int] = []
+        deadline = time.monotonic() + 60
+        while len(durations) < 40 and time.monotonic() < deadline:
+            time.sleep(0.5)
+            if kwy.exists():
+                durations = [int(ln.split("\t")[3]) for ln in kwy.read_text().splitlines() if ln[:1].isdigit()]
+        assert len(durations) >= 40
+        assert sum(durations) / len(durations) >= 24
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGTERM)
+        for p in procs:
+            try:
+                p.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+
+
+def _state(k1t1: float, min_dist: tuple, min_ang: tuple) -> np.ndarray:
+    s = np.zeros(13)
+    s[3] = k1t1
+    s[9:11] = min_dist
+    s[11:13] = min_ang
+    return s
+
+
+def test_handcoded_policy_figure_13():
+    tuned = HandCodedPolicy(3, 2)
+    assert tuned.choose(_state(4.5, (10, 10), (90, 90))) == 0          # no taker within 4 m
+    assert tuned.choose(_state(3.0, (12, 5), (45, 30))) == 1           # 45 + 48 = 93 > 90
+    assert tuned.choose(_state(3.0, (12, 14), (40, 35))) == 2          # 88 vs 35 + 56 = 91
+    assert tuned.choose(_state(3.0, (5, 5), (20, 20))) == 0            # nobody open enough
+    untuned = HandCodedPolicy(3, 2, 3.0, 50.0)
+    assert untuned.choose(_state(3.0, (5, 5), (20, 20))) == 0          # 35 < 50
+    assert untuned.choose(_state(3.0, (10, 5), (25, 20))) == 1         # 55 > 50
+    code = HandCodedPolicy(3, 2, threshold=5.0)
+    assert code.choose(_state(4.5, (15, 15), (90, 90))) == 1           # the code's 5 m rule
+
+
+def test_policy_factory_loads_user_class_and_builtins():
+    class Args:
+        keepers, takers, seed = 3, 2, 7
+        hand_alpha = hand_beta = None
+        hand_threshold = 4.0
+    pol = make_keeper_policy("player.policies.simple:HoldPolicy", Args())
+    assert pol.start_episode(np.zeros(13), 3) == 0
+    rnd = make_keeper_policy("random", Args())
+    assert {rnd.step(1.0, np.zeros(13), 3) for _ in range(200)} == {0, 1, 2}
+    with pytest.raises(SystemExit):
+        make_keeper_policy("nosuch.module:Nope", Args())
