@@ -164,6 +164,7 @@ class Server:
                 team, version, goalie = roster.parse_init(text)
                 p = roster.add_player(world, team, version, goalie)
                 head = f"(init {p.side} {p.unum} {world.play_mode})\0".encode()
+                tail = [b"(ok synch_see)\0"] if p.version >= 18 else []
             elif text.startswith("(reconnect "):
                 team, unum = roster.parse_reconnect(text)
                 p = roster.reconnect_player(world, team, unum)
@@ -171,6 +172,7 @@ class Server:
                 if old is not None:
                     self._drop(old)
                 head = f"(reconnect {p.side} {world.play_mode})\0".encode()
+                tail = []
             else:
                 self._send_wellknown(self._player_ep, [UNKNOWN], addr)
                 return
@@ -184,7 +186,7 @@ class Server:
         self.player_sessions[p.index] = s
         self._rebuild_active()
         s.send(head)
-        for msg in self._param_messages(p):
+        for msg in self._param_messages(p) + tail:
             s.send(msg)
         print(f"A new (v{int(p.version)}) player ({p.team} {p.unum}) connected.", flush=True)
 
@@ -200,8 +202,6 @@ class Server:
                     out.append(f"(change_player_type {q.unum} {q.type_id})\0".encode())
                 else:
                     out.append(f"(change_player_type {q.unum})\0".encode())
-        if p.version >= 18:
-            out.append(b"(ok synch_see)\0")
         return out
 
     @staticmethod

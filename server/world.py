@@ -243,6 +243,7 @@ class World:
     catch noise and success draws), ``rng_order`` (per-cycle shuffles), ``rng_see`` (see noise and
     optional fields), ``rng_hear`` (which message a listener hears), ``rng_referee`` (referee
     placements, e.g. keepaway resets), ``rng_collide`` (separation of coincident objects).
+    All are re-seeded at the first kick-off (``change_play_mode`` out of before_kick_off).
     """
 
     __slots__ = (
@@ -250,7 +251,7 @@ class World:
         "team_l", "team_r", "team_size", "score_l", "score_r", "ball_holder", "referees",
         "says", "coach_says", "referee_out",
         "rng_move", "rng_action", "rng_order", "rng_see", "rng_hear", "rng_referee",
-        "rng_collide",
+        "rng_collide", "_kicked_off",
     )
 
     def __init__(self, sp: "ServerParam", pp: "PlayerParam", types: "list[PlayerType]",
@@ -275,17 +276,13 @@ class World:
         self.says: list[tuple[Player, str]] = []
         self.coach_says: list[tuple[str, str]] = []
         self.referee_out: list[str] = []
-        self.rng_move = self._rng("move")
-        self.rng_action = self._rng("action")
-        self.rng_order = self._rng("order")
-        self.rng_see = self._rng("see")
-        self.rng_hear = self._rng("hear")
-        self.rng_referee = self._rng("referee")
-        self.rng_collide = self._rng("collide")
+        self._kicked_off = False
+        self._seed_generators("start")
 
-    def _rng(self, purpose: str) -> random.Random:
+    def _seed_generators(self, phase: str) -> None:
         # String seeds hash deterministically (sha512), independent of PYTHONHASHSEED.
-        return random.Random(f"{self.seed}:{purpose}")
+        for purpose in ("move", "action", "order", "see", "hear", "referee", "collide"):
+            setattr(self, "rng_" + purpose, random.Random(f"{self.seed}:{purpose}:{phase}"))
 
     def player(self, side: str, unum: int) -> Player:
         """The slot of player ``unum`` (1..11) of side 'l'/'r'."""
@@ -311,6 +308,11 @@ class World:
         whoever scores them, as rcssserver's TouchRef does)."""
         if mode == self.play_mode:
             return
+        if self.play_mode == "before_kick_off" and not self._kicked_off:
+            # Restart every generator at the first kick-off: the game then does not depend on
+            # how many cycles (and see / turn draws) passed while clients were connecting.
+            self._kicked_off = True
+            self._seed_generators("kickoff")
         self.play_mode = mode
         if mode not in ("goal_l", "goal_r"):
             self.referee_out.append(mode)
