@@ -6,8 +6,9 @@ The messages come from the real rcssserver 19 captures in /work/shared/conforman
 captured see (a v15 player before kick-off), and a ~1.5 KB see assembled from captured objects
 (every flag of that see, the ball and 22 captured player entries: what a player sees of a full
 game).  The naive reference is a plain regular-expression tokenizer building nested lists,
-measured in the same run.  Figures are the best of several repeats (machine shared: see the
-load average printed first).
+measured in the same run.  Figures are the best of 7 repeats in CPU time of this process
+(``time.process_time``), which other load on the shared cores affects much less than wall time;
+the load average is printed first.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from __future__ import annotations
 import os
 import re
 import sys
+import time
 import timeit
 from pathlib import Path
 
@@ -66,7 +68,9 @@ def naive_parse(data: bytes) -> list:
 
 
 def best_us(fn, arg, number: int) -> float:
-    return min(timeit.repeat(lambda: fn(arg), number=number, repeat=7)) / number * 1e6
+    """Best of 7 repeats, in CPU microseconds of this process (time.process_time), so that other
+    processes on the shared cores do not inflate the figure."""
+    return min(timeit.repeat(lambda: fn(arg), number=number, repeat=7, timer=time.process_time)) / number * 1e6
 
 
 def main() -> None:
