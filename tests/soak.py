@@ -41,6 +41,13 @@ from launch.kwy import KwyLog, read_kwy  # noqa: E402
 from launch.ports import free_base_port  # noqa: E402
 
 _REGISTERING = re.compile(rb"\s*\(\s*(init|reconnect|dispinit)")
+EXPECTED_ANSWERS = {
+    "P: error unknown_command",               # a stranger's non-init datagram on the player port
+    "P+1: error already_have_offline_coach",  # anything from a stranger while the coach is connected
+    "P+2: error illegal_command_form",        # a non-init datagram on the online-coach port
+}
+"""What rcssserver 19 answers strangers (conformance/bad_input_*.txt); nothing else may come back,
+and nothing at all from a per-client port (those sockets only talk to their own client)."""
 _REPLY_KIND = re.compile(rb"\((\w+)(?: ([\w-]+))?")
 
 
@@ -213,8 +220,8 @@ class Hostile(threading.Thread):
         return "random", self.rng.randbytes(self.rng.randint(0, 9000))
 
     def send(self, kind: str, data: bytes, port: int, label: str) -> None:
-        if port in (self.base, self.base + 2) and _REGISTERING.match(data):
-            data = b"x" + data  # never register a real client by accident
+        if port in (self.base, self.base + 1, self.base + 2) and _REGISTERING.match(data):
+            data = b"x" + data  # never register a client by accident (the registered test is apart)
         try:
             self.rng.choice(self.socks).sendto(data, (self.host, port))
         except OSError:
@@ -224,14 +231,17 @@ class Hostile(threading.Thread):
         self.by_target[label] = self.by_target.get(label, 0) + 1
 
     def drain(self) -> None:
+        """Count the answers by the port they came from and their first words."""
+        names = {self.base: "P", self.base + 1: "P+1", self.base + 2: "P+2"}
         for s in self.socks:
             while True:
                 try:
-                    data = s.recv(65536)
+                    data, src = s.recvfrom(65536)
                 except (BlockingIOError, ConnectionRefusedError, OSError):
                     break
                 m = _REPLY_KIND.match(data)
-                key = (m.group(1) + (b" " + m.group(2) if m.group(2) else b"")).decode("latin-1") if m else "other"
+                kind = (m.group(1) + (b" " + m.group(2) if m.group(2) else b"")).decode("latin-1") if m else "other"
+                key = f"{names.get(src[1], 'other port')}: {kind}"
                 self.answers[key] = self.answers.get(key, 0) + 1
 
     def run(self) -> None:
@@ -239,11 +249,14 @@ class Hostile(threading.Thread):
         big_every, next_big = 60.0, t0 + 5.0
         while not self.stop.is_set() and self.sent < self.total:
             now = time.monotonic()
-            if now >= next_big:
-                for p in (self.base, self.base + 1, self.base + 2):
-                    self.send("65KB", b"(" + b"a" * 65000 + b")\0", p, "well-known")
-                next_big = now + big_every
             well_known, own = self.targets()
+            if now >= next_big:
+                big = b"(" + b"a" * 65000 + b")\0"
+                for p in well_known:
+                    self.send("65KB", big, p, "well-known")
+                for label, p in own:
+                    self.send("65KB", big, p, label)
+                next_big = now + big_every
             for _ in range(20):
                 if self.rng.random() < 0.5 or not own:
                     port, label, to_client = self.rng.choice(well_known), "well-known", False
@@ -457,9 +470,22 @@ class Soak:
                 except (WeightsError, OSError) as e:
                     f["previous_file_loads"] = f"{e}"
 
+    def client_errors(self) -> dict[str, int]:
+        """Tracebacks and failed decisions in the players' and coach's logs."""
+        out = {}
+        for f in self.dir.glob("*.log"):
+            text = f.read_text(errors="replace")
+            n = text.count("Traceback") + text.count("decision failed")
+            if n:
+                out[f.stem] = n
+        return out
+
     # ---------------------------------------------------------------- main
     def run(self) -> dict:
         a = self.a
+        # the hypothesis pool takes seconds to draw: before the clock of the schedule starts
+        self.hostile = Hostile("127.0.0.1", self.port, self.targets, a.hostile_rate,
+                               a.hostile_total, a.seed)
         self.t0 = time.monotonic()
         self.start()
         try:
@@ -475,8 +501,6 @@ class Soak:
                 (0.62, lambda: self.registered.append(registered_hostile("127.0.0.1", self.port, a.seed))),
                 (0.70, lambda: self.kill_during_save(min(60.0, 0.2 * span))),
             )] if not a.no_faults else []
-            self.hostile = Hostile("127.0.0.1", self.port, self.targets, a.hostile_rate,
-                                   a.hostile_total, a.seed)
             hostile_started = False
             next_sample = next_weights = 0.0
             while (el := time.monotonic() - self.t0) < a.duration:
@@ -540,13 +564,16 @@ class Soak:
         nums = list(log.numbers)
         contiguous = nums == list(range(1, len(nums) + 1))
         consistent = all(e - s == d for s, e, d in zip(log.starts, log.ends, log.durations))
-        chained = all(log.starts[i] == log.ends[i - 1] for i in range(1, len(nums)))
+        breaks = sum(1 for i in range(1, len(nums)) if log.starts[i] != log.ends[i - 1])
+        coach_kills = sum(1 for f in self.faults if f.get("injected") and f.get("target") == "coach")
+        chained = breaks <= coach_kills  # a restarted coach starts its first episode afresh
         if not contiguous:
             problems.append("kwy episode numbers are not contiguous")
         if not consistent:
             problems.append("kwy durations differ from end - start")
         if not chained:
-            problems.append("kwy start times do not continue the previous episode's end")
+            problems.append(f"kwy start times break the chain {breaks} times "
+                            f"({coach_kills} coach restarts)")
         # RSS and speed after warm-up
         post = [s for s in self.samples if s["t"] >= warm and s["server_rss_kb"]]
         rss_growth = None
@@ -567,6 +594,9 @@ class Soak:
         if self.server_binds != ["127.0.0.1"]:
             problems.append(f"server sockets bound to {self.server_binds}, not only 127.0.0.1")
         # weights and faults
+        if self.weights_reads == 0:
+            problems.append("no weights file was written while the run went on: a keeper killed "
+                            "with -9 loses everything it learned")
         if self.weights_failures:
             problems.append(f"weights failed to load: {self.weights_failures[:3]}")
         for f in self.faults:
@@ -581,6 +611,13 @@ class Soak:
         h = self.hostile
         if h is not None and h.sent < min(self.a.hostile_total, self.a.hostile_min):
             problems.append(f"only {h.sent} hostile datagrams sent")
+        if h is not None:
+            odd = {k: v for k, v in h.answers.items() if k not in EXPECTED_ANSWERS}
+            if odd:
+                problems.append(f"answers rcssserver would not give: {odd}")
+        failing = self.client_errors()
+        if failing:
+            problems.append(f"clients report errors: {failing}")
         elapsed = self.samples[-1]["t"] if self.samples else 0
         cycles = log.ends[-1] if log.episodes else 0
         summary = {
