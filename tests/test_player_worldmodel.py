@@ -97,3 +97,96 @@ def test_ball_and_players(client):
             assert abs(est - true) <= 0.04 * abs(true - me) + 0.2
             checked += 1
     assert checked > 0
+
+
+# ---------------------------------------------------------------------------- live, vs fullstate
+import os  # noqa: E402
+import signal  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+_FS_BALL = re.compile(r"\(\(b\) (\S+) (\S+) (\S+) (\S+)\)")
+_FS_PLAYER = re.compile(r"\(\(p (l|r) (\d+) [^)]*\) (\S+) (\S+)")
+
+
+def _quantiles(xs: list[float]) -> tuple[float, float]:
+    xs = sorted(xs)
+    return xs[len(xs) // 2], xs[int(0.9 * len(xs))]
+
+
+@pytest.mark.timeout(90)
+def test_live_beliefs_against_fullstate(start_server, tmp_path):
+    """Keeper 1's beliefs (--trace) against the server's fullstate of the same cycle (3v2 game).
+
+    Bounds: self median <= 0.1 m, p90 <= 0.2 m; objects seen within the last cycle, error
+    relative to (distance + 1 m): ball and teammates median <= 0.06, p90 <= 0.15; takers
+    median <= 0.08, p90 <= 0.2.
+    """
+    server = start_server("server::synch_mode=true", "server::coach=true", "server::fullstate_l=true")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    common = ["--port", str(server.port)]
+    procs = []
+
+    def spawn(*args: str) -> None:
+        procs.append(subprocess.Popen([sys.executable, *args], cwd=ROOT, env=env, start_new_session=True,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+
+    try:
+        spawn("-m", "player.keeper", *common, "--policy", "handcoded",
+              "--trace", str(tmp_path / "k.trace"), "--record", str(tmp_path / "k.rec"))
+        time.sleep(1.5)
+        for _ in range(2):
+            spawn("-m", "player.keeper", *common, "--policy", "handcoded")
+        time.sleep(1.0)
+        for _ in range(2):
+            spawn("-m", "player.taker", *common)
+        spawn("-m", "coach", "--port", str(server.coach_port), "--log", str(tmp_path / "k.kwy"))
+        time.sleep(12)
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGTERM)
+        for p in procs:
+            try:
+                p.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+    truth = {}
+    for line in (tmp_path / "k.rec").read_text().splitlines():
+        if line.startswith("(fullstate"):
+            b = _FS_BALL.search(line)
+            pl = {(m.group(1), int(m.group(2))): complex(float(m.group(3)), float(m.group(4)))
+                  for m in _FS_PLAYER.finditer(line)}
+            truth[int(line.split()[1])] = (complex(float(b.group(1)), float(b.group(2))), pl)
+    me_err, ball_err, mate_err, opp_err = [], [], [], []
+    side = {"m": "l", "o": "r"}
+    for line in (tmp_path / "k.trace").read_text().splitlines():
+        t = int(line.split()[0])
+        if t not in truth:
+            continue
+        ball, pl = truth[t]
+        kv = dict(x.split("=", 1) for x in line.split()[1:] if "=" in x and not x.startswith("cmd"))
+        me_true = pl.get(("l", 1))
+        if me_true is None or abs(me_true.imag) > 36:
+            continue
+        est = lambda s: complex(*map(float, s.split(",")))  # noqa: E731
+        me_err.append(abs(est(kv["me"]) - me_true))
+        for key, val in kv.items():
+            if not (key == "ball" or (key[0] in "mo" and key[1:].isdigit())):
+                continue
+            pos, age = val.split("/")
+            if int(age) > 1:
+                continue
+            true = ball if key == "ball" else pl.get((side[key[0]], int(key[1:])))
+            if true is None:
+                continue
+            rel = abs(est(pos) - true) / (abs(true - me_true) + 1.0)
+            (ball_err if key == "ball" else mate_err if key[0] == "m" else opp_err).append(rel)
+    assert len(me_err) > 300 and len(ball_err) > 100 and len(mate_err) > 100 and len(opp_err) > 100
+    med, p90 = _quantiles(me_err)
+    assert med <= 0.1 and p90 <= 0.2
+    for errs, bound in ((ball_err, (0.06, 0.15)), (mate_err, (0.06, 0.15)), (opp_err, (0.08, 0.2))):
+        med, p90 = _quantiles(errs)
+        assert med <= bound[0] and p90 <= bound[1], (med, p90)
