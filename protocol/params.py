@@ -794,7 +794,21 @@ def apply_conf_text(text: str, sp: ServerParam, pp: PlayerParam, origin: str = "
         target = modules.get(module)
         if target is None:
             raise ParamError(f"{origin}: unknown module '{module}' in '{m.group('name')}'")
-        target.set(name, _conf_value(m.group("value")))
+        if name != "version":  # rcssserver's conf files record the server version; not a parameter
+            target.set(name, _conf_value(m.group("value")))
+
+
+def format_conf(params: ServerParam | PlayerParam, version: str = "19.0.0") -> str:
+    """A ``.conf`` file as rcssserver writes it (ints, bools, doubles, strings, each by name)."""
+    out = [f"/* {params.MODULE} Configuration file */\n\n",
+           f"# {params.MODULE}::version\n{params.MODULE}::version = '{version}'\n\n"]
+    for kind in (I, B, F, S):
+        for name, k, _d, _v in params.TABLE:
+            if k is kind:
+                v = getattr(params, name)
+                text = ("true" if v else "false") if k is B else f"'{v}'" if k is S else _value_text(k, v)
+                out.append(f"# {params.MODULE}::{name}\n{params.MODULE}::{name} = {text}\n\n")
+    return "".join(out)
 
 
 def apply_overrides(args: Iterable[str], sp: ServerParam | None = None,

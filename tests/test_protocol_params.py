@@ -145,3 +145,17 @@ def test_v7_messages_with_non_finite_values() -> None:
     values[69], values[55] = "3000", "nan"  # goalie_max_moves (int)
     with pytest.raises(ProtocolError):
         ServerParam.from_message(("(server_param " + " ".join(values) + ")").encode())
+
+
+def test_conf_files_in_rcssserver_format_round_trip(tmp_path: Path) -> None:
+    from protocol.params import format_conf
+    sp, pp = apply_overrides(["server::synch_mode=on", "server::game_log_dir=/tmp/logs", "server::ball_decay=0.9",
+                              "player::pt_max=2"])
+    text = format_conf(sp)
+    assert "server::version = '19.0.0'" in text and "server::synch_mode = true" in text
+    assert "server::game_log_dir = '/tmp/logs'" in text and "server::ball_decay = 0.9" in text
+    (tmp_path / "server.conf").write_text(text)
+    (tmp_path / "player.conf").write_text(format_conf(pp))
+    sp2, pp2 = read_conf(tmp_path / "server.conf")
+    read_conf(tmp_path / "player.conf", sp2, pp2)
+    assert sp2 == sp and pp2 == pp
