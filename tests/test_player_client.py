@@ -1,0 +1,72 @@
+"""Client runtime: reconnect after a server restart, clean exits on SIGINT and without a server."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import free_udp_ports
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = dict(os.environ, PYTHONPATH=str(ROOT))
+
+
+def _server(ports: list[int], log: Path) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "server", f"server::port={ports[0]}",
+                             f"server::coach_port={ports[1]}", f"server::olcoach_port={ports[2]}",
+                             "server::game_logging=false", "server::text_logging=false"],
+                            cwd=ROOT, env=ENV, stdout=log.open("w"), stderr=subprocess.STDOUT,
+                            start_new_session=True)
+
+
+def _wait_for(path: Path, text: str, count: int, timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if path.exists() and path.read_text().count(text) >= count:
+            return
+        time.sleep(0.1)
+    raise AssertionError(f"{text!r} x{count} not in {path}: {path.read_text() if path.exists() else ''}")
+
+
+def _kill(p: subprocess.Popen) -> None:
+    if p.poll() is None:
+        os.killpg(p.pid, signal.SIGKILL)
+    p.wait(timeout=5)
+
+
+@pytest.mark.timeout(60)
+def test_reconnects_after_server_restart_and_exits_on_sigint(tmp_path):
+    ports = free_udp_ports(3)
+    log = tmp_path / "taker.log"
+    s1 = _server(ports, tmp_path / "s1.log")
+    player = subprocess.Popen([sys.executable, "-m", "player.taker", "--port", str(ports[0])],
+                              cwd=ROOT, env=ENV, stdout=log.open("w"), stderr=subprocess.STDOUT,
+                              start_new_session=True)
+    s2 = None
+    try:
+        _wait_for(log, "connected as", 1, 20)
+        _kill(s1)
+        s2 = _server(ports, tmp_path / "s2.log")
+        _wait_for(log, "connected as", 2, 25)  # silent for 5 s -> init again
+        os.killpg(player.pid, signal.SIGINT)
+        assert player.wait(timeout=10) == 0
+    finally:
+        _kill(player)
+        _kill(s1)
+        if s2 is not None:
+            _kill(s2)
+
+
+@pytest.mark.timeout(30)
+def test_gives_up_without_a_server(tmp_path):
+    port = free_udp_ports(1)[0]
+    r = subprocess.run([sys.executable, "-m", "player.taker", "--port", str(port), "--give-up", "2"],
+                       cwd=ROOT, env=ENV, capture_output=True, text=True, timeout=20)
+    assert r.returncode == 0
+    assert "no server" in r.stderr
