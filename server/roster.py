@@ -76,7 +76,7 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
     else:
         raise InitError("(error no_more_team)")
     size = world.team_size[side]
-    if (size >= 11 or int(version) < 1 or int(version) > MAX_VERSION
+    if (size >= 11 or not 1.0 <= version < MAX_VERSION + 1
             or (goalie and any(q.goalie for q in world.players
                                if q.side == side and q.unum <= size))):
         raise InitError("(error no_more_player_or_goalie_or_illegal_client_version)")
