@@ -25,7 +25,8 @@ from protocol.sexp import MAX_DATAGRAM, fmt_num
 __all__ = [
     "Dash", "DashLegs", "Turn", "TurnNeck", "ChangeFocus", "Kick", "LongKick", "Catch", "Say",
     "SenseBodyRequest", "Score", "Move", "ChangeView", "Compression", "Bye", "Done", "PointTo",
-    "AttentionTo", "Tackle", "Clang", "Ear", "SynchSee", "GaussianSee", "Command", "ParsedCommands",
+    "AttentionTo", "Tackle", "Clang", "Ear", "SynchSee", "GaussianSee", "Init", "Reconnect", "Command",
+    "ParsedCommands",
     "parse_commands", "format_commands", "ARG_RANGES", "clamp", "dash_direction", "is_finite",
     "MAIN_ACTIONS",
 ]
@@ -223,6 +224,36 @@ class SynchSee(_Cmd, tag="synch_see"):
 class GaussianSee(_Cmd, tag="gaussian_see"):
     def wire(self) -> str:
         return "(gaussian_see)"
+
+
+class Init(_Cmd, tag="init"):
+    """Connection request on the player port (or, with ``team`` None, the trainer's ``(init (version V))``).
+
+    Not part of the in-session grammar: rcssserver answers a later ``(init ...)`` with
+    ``(error illegal_command_form)``; its acceptance rules are the server's (``server/roster.py``).
+    ``name`` is the online coach's optional coach name.
+    """
+
+    team: str | None
+    version: float | None = None
+    goalie: bool = False
+    name: str | None = None
+
+    def wire(self) -> str:
+        parts = ["init"] + [p for p in (self.team, self.name) if p is not None]
+        if self.version is not None:
+            parts.append(f"(version {_n(self.version)})")
+        if self.goalie:
+            parts.append("(goalie)")
+        return "(" + " ".join(parts) + ")"
+
+
+class Reconnect(_Cmd, tag="reconnect"):
+    team: str
+    unum: int
+
+    def wire(self) -> str:
+        return f"(reconnect {self.team} {self.unum})"
 
 
 Command = Union[Dash, DashLegs, Turn, TurnNeck, ChangeFocus, Kick, LongKick, Catch, Say,

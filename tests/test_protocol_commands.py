@@ -79,3 +79,12 @@ def test_format_then_parse_is_identity(cmds) -> None:
 def test_arbitrary_bytes_never_crash(data: bytes) -> None:
     r = parse_commands(data)
     assert r.error is None or isinstance(r.error_offset, int)
+
+
+def test_connection_requests_format_as_captured() -> None:
+    from protocol.commands import Init, Reconnect
+    assert Init("Keepers", 15).wire() == "(init Keepers (version 15))"
+    assert Init("Right", 19, goalie=True).wire() == "(init Right (version 19) (goalie))"
+    assert Init(None, 15).wire() == "(init (version 15))"
+    assert Reconnect("Keepers", 2).wire() == "(reconnect Keepers 2)"
+    assert parse_commands(b"(init Keepers (version 15))").error == "illegal_command_form"
