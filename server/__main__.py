@@ -16,7 +16,10 @@ from protocol.params import ParamError, apply_overrides
 
 
 def _args(argv: list[str] | None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(prog="python -m server", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        prog="python -m server",
+        description="A Python rcssserver 19 for keepaway: rcssserver's UDP protocol, parameters "
+                    "and physics.")
     ap.add_argument("params", nargs="*", metavar="module::NAME=VALUE",
                     help="rcssserver-style parameter overrides, e.g. server::synch_mode=true")
     ap.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
