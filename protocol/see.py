@@ -25,6 +25,7 @@ Names per client version: :func:`landmark_name` and :func:`player_name` (short n
 
 from __future__ import annotations
 
+import re
 from typing import Iterable
 
 import msgspec
@@ -82,7 +83,7 @@ class SeenObject(msgspec.Struct, array_like=True, gc=False):
         key = self.key
         if key[0] != "p":
             return None, ""
-        if "'" in key:
+        if key.count("'") >= 2:
             _, team, rest = key.split("'", 2)
             return team, rest
         parts = key.split(",", 2)
@@ -280,6 +281,8 @@ def _json_table() -> bytes:
 
 
 _TO_JSON = _json_table()
+_QUOTED_TEAM = re.compile(rb'\(p "[^" ()]+"(?=[ )])')
+"""A well-formed quoted team name; the fast path takes no other quotes."""
 _DECODE_SEE = msgspec.json.Decoder(See).decode
 _DECODE_GLOBAL = msgspec.json.Decoder(SeeGlobal).decode
 
@@ -293,6 +296,9 @@ def _fast(data: bytes, head: bytes, decode, tail: bytes):
     sp = data.find(b" ", start, end)
     if not (data.startswith(head) and sp > start and data.startswith(b" ((", sp) and end - sp > 6
             and data[end - 2:end] == b"))"):
+        return None
+    quotes = data.count(b'"')
+    if quotes and quotes != 2 * len(_QUOTED_TEAM.findall(data)):
         return None
     body = (data[sp + 3:end - 2].translate(_TO_JSON)
             .replace(b'",((', b'],["').replace(b",t]", b',"t"]').replace(b",k]", b',"k"]'))

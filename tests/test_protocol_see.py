@@ -114,3 +114,34 @@ def test_team_names_with_commas_and_stray_commas() -> None:
         [("a,b", 3, True), ("x", 0, False), ("K", 4, False), (None, 0, False)]
     with pytest.raises(ProtocolError):
         parse_see(b"(see 1 ((f c) 1,2))")
+
+
+@pytest.mark.parametrize("data", [b'(see 1 ((p "T) 1 2))', b'(see 1 ((p "a) 1 2) ((p b" 3) 1 2))',
+                                  b'(see 1 ((p "a b" 3) 1 2))', b'(see 1 ((p x"y" 3) 1 2))',
+                                  b'(see 1 ((f "c") 1 2))'])
+def test_odd_quotes_take_the_exact_path(data: bytes) -> None:
+    try:
+        fast = parse_see(data)
+    except ProtocolError:
+        with pytest.raises(ProtocolError):
+            _parse_exact(data, See, False)
+        return
+    assert fast == _parse_exact(data, See, False)
+    for o in fast.objects:
+        (o.team, o.unum, o.goalie, o.dist, o.flag)  # never raise
+
+
+@settings(deadline=None, max_examples=300)
+@given(st.lists(st.sampled_from([b"((p ", b'"', b"T", b" ", b")", b"1", b"(", b"f", b"-0", b"k", b" 2)"]),
+                max_size=25).map(b"".join))
+def test_fragments_agree_with_exact_parser(body: bytes) -> None:
+    data = b"(see 3 ((f c) 1 2) " + body + b")"
+    try:
+        fast = parse_see(data)
+    except ProtocolError:
+        with pytest.raises(ProtocolError):
+            _parse_exact(data, See, False)
+        return
+    assert fast == _parse_exact(data, See, False)
+    for o in fast.objects:
+        (o.team, o.unum, o.goalie, o.dist, o.dir, o.flag, o.point_dir, o.dist_chg, o.name)
