@@ -76,12 +76,20 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
     else:
         raise InitError("(error no_more_team)")
     size = world.team_size[side]
-    if (size >= 11 or not 1.0 <= version < MAX_VERSION + 1
-            or (goalie and any(q.goalie for q in world.players
-                               if q.side == side and q.unum <= size))):
+    team_slots = world.players[:size] if side == "l" else world.players[11:11 + size]
+    free = next((q for q in team_slots if not q.enabled and q.card != "red"), None)
+    if (not 1.0 <= version < MAX_VERSION + 1 or (size >= 11 and free is None)
+            or (goalie and any(q.goalie and q is not free for q in team_slots))):
         raise InitError("(error no_more_player_or_goalie_or_illegal_client_version)")
-    p = world.player(side, size + 1)
-    world.team_size[side] = size + 1
+    if free is not None:
+        # Deviation from rcssserver (which always hands out size + 1): a departed player's
+        # slot (bye, or its client gone) goes to the next init of its team, so that a
+        # restarted agent takes its old place even in play_on, where reconnect is refused.
+        p = free
+        _reset_counters(p, sp)
+    else:
+        p = world.player(side, size + 1)
+        world.team_size[side] = size + 1
     p.team = team
     p.version = version
     p.goalie = goalie
@@ -92,11 +100,25 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
     p.body = 0.0 if side == "l" else 180.0
     p.body_next = 0.0
     _set_noise(world, p)
-    if p.stamina == 0.0 and p.effort == 0.0:
-        world.recover(p)
+    world.recover(p)
     if version >= 18:
         actions.set_synch_see(world, p)
     return p
+
+
+def _reset_counters(p: Player, sp) -> None:
+    """A new client on a reused slot starts with fresh sense_body counters and view."""
+    for name in ("kick_count", "dash_count", "turn_count", "say_count", "turn_neck_count",
+                 "catch_count", "move_count", "change_view_count", "change_focus_count",
+                 "tackle_count", "pointto_count", "attentionto_count"):
+        setattr(p, name, 0)
+    p.view_width = "normal"
+    p.view_quality = "high"
+    p.visible_angle = sp.visible_angle
+    p.synch_see = False
+    p.see_count = 0
+    p.attention_side = None
+    p.attention_unum = 0
 
 
 def _set_noise(world: World, p: Player) -> None:

@@ -80,6 +80,18 @@ def test_connection_rules():
         roster.reconnect_player(w, "A", 1)
 
 
+def test_departed_players_slot_goes_to_the_next_init_of_its_team():
+    w = _world()
+    a, b, c = (roster.add_player(w, "K", 15.0, False) for _ in range(3))
+    b.dash_count = 7
+    commands.execute(w, b, b"(bye)\0")
+    assert not b.enabled and b.x == 6.0 * -1 / 1 and b.y == -37.0
+    w.play_mode = "play_on"  # reconnect is refused now, a new init still gets unum 2 back
+    n = roster.add_player(w, "K", 12.0, False)
+    assert n is b and n.unum == 2 and n.enabled and n.dash_count == 0 and n.version == 12.0
+    assert roster.add_player(w, "K", 15.0, False).unum == 4
+
+
 def test_one_main_action_and_clamping():
     w = _world(player_rand=0.0)
     w.play_mode = "play_on"
