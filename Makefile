@@ -12,7 +12,7 @@ DURATION ?= 1800
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(VPY) -m pip install -q --upgrade pip
-	$(VPY) -m pip install -q -e '.[dev]'
+	$(VPY) -m pip install -q -e '.[dev,plot]'
 	touch $(STAMP)
 
 install: $(STAMP)
