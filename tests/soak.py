@@ -44,6 +44,7 @@ _REGISTERING = re.compile(rb"\s*\(\s*(init|reconnect|dispinit)")
 EXPECTED_ANSWERS = {
     "P: error unknown_command",               # a stranger's non-init datagram on the player port
     "P+1: error already_have_offline_coach",  # anything from a stranger while the coach is connected
+    "P+1: error illegal_command_form",        # a non-init datagram while no coach is (the coach kill)
     "P+2: error illegal_command_form",        # a non-init datagram on the online-coach port
 }
 """What rcssserver 19 answers strangers (conformance/bad_input_*.txt); nothing else may come back,
@@ -199,7 +200,9 @@ class Hostile(threading.Thread):
         self.by_kind: dict[str, int] = {}
         self.by_target: dict[str, int] = {}
         self.answers: dict[str, int] = {}
-        self.unanswered_init_port = 0
+        self.recent: dict[int, dict[int, bytes]] = {base: {}, base + 1: {}, base + 2: {}}
+        """The last datagram each stranger socket sent to each well-known port."""
+        self.odd_examples: list[str] = []
         self.stop = threading.Event()
         self.socks = []
         for _ in range(16):
@@ -222,10 +225,13 @@ class Hostile(threading.Thread):
     def send(self, kind: str, data: bytes, port: int, label: str) -> None:
         if port in (self.base, self.base + 1, self.base + 2) and _REGISTERING.match(data):
             data = b"x" + data  # never register a client by accident (the registered test is apart)
+        sock = self.rng.choice(self.socks)
         try:
-            self.rng.choice(self.socks).sendto(data, (self.host, port))
+            sock.sendto(data, (self.host, port))
         except OSError:
             return
+        if port in self.recent:
+            self.recent[port][sock.fileno()] = data[:200]
         self.sent += 1
         self.by_kind[kind] = self.by_kind.get(kind, 0) + 1
         self.by_target[label] = self.by_target.get(label, 0) + 1
@@ -243,6 +249,9 @@ class Hostile(threading.Thread):
                 kind = (m.group(1) + (b" " + m.group(2) if m.group(2) else b"")).decode("latin-1") if m else "other"
                 key = f"{names.get(src[1], 'other port')}: {kind}"
                 self.answers[key] = self.answers.get(key, 0) + 1
+                if key not in EXPECTED_ANSWERS and len(self.odd_examples) < 10:
+                    sent = self.recent.get(src[1], {}).get(s.fileno())
+                    self.odd_examples.append(f"{key} <- last sent {sent!r}")
 
     def run(self) -> None:
         t0 = time.monotonic()
@@ -629,7 +638,8 @@ class Soak:
             "faults": self.faults, "restarts_reported": restarts,
             "weights_reads": self.weights_reads, "weights_failures": self.weights_failures,
             "hostile": None if h is None else {"sent": h.sent, "by_kind": h.by_kind,
-                                               "by_target": h.by_target, "answers": h.answers},
+                                               "by_target": h.by_target, "answers": h.answers,
+                                               "unexpected_examples": h.odd_examples},
             "registered_hostile": self.registered, "server_binds": self.server_binds,
             "kwy": {"contiguous": contiguous, "durations_consistent": consistent, "chained": chained},
             "launcher_exit": rc, "problems": problems, "passed": not problems,
