@@ -297,8 +297,8 @@ def _fast(data: bytes, head: bytes, decode, tail: bytes):
     if not (data.startswith(head) and sp > start and data.startswith(b" ((", sp) and end - sp > 6
             and data[end - 2:end] == b"))"):
         return None
-    quotes = data.count(b'"')
-    if quotes and quotes != 2 * len(_QUOTED_TEAM.findall(data)):
+    first = data.find(b'"')
+    if first >= 0 and data.count(b'"', first) != 2 * len(_QUOTED_TEAM.findall(data, max(first - 4, 0))):
         return None
     body = (data[sp + 3:end - 2].translate(_TO_JSON)
             .replace(b'",((', b'],["').replace(b",t]", b',"t"]').replace(b",k]", b',"k"]'))
