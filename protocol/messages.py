@@ -19,6 +19,7 @@ import re
 
 import msgspec
 
+from protocol.fullstate import parse_fullstate
 from protocol.params import PlayerParam, PlayerType, ServerParam
 from protocol.see import parse_see, parse_see_global
 from protocol.sense_body import parse_sense_body
@@ -234,6 +235,8 @@ def parse_server_message(data: bytes, version: int | None = None):
         return parse_sense_body(data, version)
     if data.startswith(b"(hear "):
         return parse_hear(data)
+    if data.startswith(b"(fullstate "):
+        return parse_fullstate(data)
     if data.startswith((b"(see_global ", b"(ok look ")):
         return parse_see_global(data)
     if data.startswith(b"(ok "):

@@ -109,7 +109,7 @@ def test_every_server_message_has_its_typed_form() -> None:
                     continue
             else:
                 pytest.fail(f"no version re-encodes {line}")
-    for kind in ("See", "SeeGlobal", "SenseBody", "Hear", "Think", "Ok", "Error", "Warning", "InitReply",
+    for kind in ("See", "SeeGlobal", "SenseBody", "Hear", "FullState", "Think", "Ok", "Error", "Warning", "InitReply",
                  "Reconnect", "ScoreReply", "ServerParam", "PlayerParam", "PlayerType"):
         assert kinds.get(kind, 0) > 0, kind
 
