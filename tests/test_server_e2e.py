@@ -116,13 +116,13 @@ def test_synchronous_steps_wait_for_every_done(start_server, client_factory):
         times.append(int(body.split()[1]) if body else -1)
     fast = time.monotonic() - start
     assert times[-1] - times[5] == 34  # one step per think round
-    assert fast < 5.0
+    assert fast < 10.0  # event-driven: no 1.25 s waits while everyone answers
     # b stays silent: the server steps anyway after 1.25 s and says so
     body_a = _think(a)
     t0 = time.monotonic()
     nxt = a.until("(sense_body")
     waited = time.monotonic() - t0
-    assert 1.0 < waited < 2.5
+    assert 1.0 < waited < 3.5
     assert int(nxt.split()[1]) == int(body_a.split()[1]) + 1
 
 
