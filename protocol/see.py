@@ -7,7 +7,9 @@ Speed: a see arrives every cycle or two for every player, so :func:`parse_see` t
 S-expression into JSON with C-level byte operations only (one ``bytes.translate`` and a few
 ``bytes.replace``) and lets ``msgspec.json`` build the objects.  Anything the fast path does not
 recognise (other white space, unusual atoms, malformed input) goes through the exact parser
-:func:`protocol.sexp.parse`, which also reports the error offset; both paths give equal results.
+:func:`protocol.sexp.parse`, which also reports the error offset.  Both paths give equal results
+for canonically spaced input (as rcssserver prints it); with extra spaces inside a name the fast
+path keeps them in ``key`` (``"p,"`` for ``(p )``) where the exact path normalises.
 
 Numbers are ints or floats as printed; the fast path reads ``-0`` as 0 (``exact=True`` keeps
 the sign, for byte-exact re-encoding).
