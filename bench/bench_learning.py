@@ -37,8 +37,11 @@ def make_states(rng, count):
 
 
 def run_steps(agent, states, episode_len=10):
-    """Drive the agent like a keeper would: episodes of episode_len decisions."""
-    t0 = time.perf_counter()
+    """Drive the agent like a keeper would: episodes of episode_len decisions.
+
+    Returns (CPU us, wall us) per decision: CPU time is the figure that holds on a shared
+    machine; wall time only when the machine is otherwise idle."""
+    c0, t0 = time.process_time(), time.perf_counter()
     n = 0
     for i in range(0, len(states) - episode_len, episode_len):
         agent.start_episode(states[i], 3)
@@ -46,31 +49,32 @@ def run_steps(agent, states, episode_len=10):
             agent.step(1.0, s, 3)
         agent.end_episode(2.0)
         n += episode_len
-    return (time.perf_counter() - t0) / n * 1e6
+    return (time.process_time() - c0) / n * 1e6, (time.perf_counter() - t0) / n * 1e6
 
 
 def main() -> None:
     rng = np.random.default_rng(0)
     widths = tile_widths(3, 2)
-    n_states = 20_000
-    t0 = time.perf_counter()
+    n_states = 10_000
+    c0 = time.process_time()
     states = make_states(rng, n_states)
-    sv_us = (time.perf_counter() - t0) / n_states * 1e6
-    print(f"state_vars 3v2 (13 variables):            {sv_us:6.1f} us/call")
+    sv_us = (time.process_time() - c0) / n_states * 1e6
+    print(f"state_vars 3v2 (13 variables):            {sv_us:6.1f} us/call (CPU)")
 
     results = {}
     for label, cfg in [("sarsa  lambda=0  ", LearnerConfig()),
                        ("sarsa  lambda=0.5", LearnerConfig(lam=0.5)),
                        ("qlearn lambda=0  ", LearnerConfig(learner="qlearning"))]:
         agent = SmdpAgent(widths, 3, cfg, seed=1)
-        cold = run_steps(agent, states)
-        warm = min(run_steps(agent, states) for _ in range(2))
+        cold, _ = run_steps(agent, states)
+        warm, wall = min(run_steps(agent, states) for _ in range(2))
         results[label] = warm
-        print(f"RLstep {label} 3v2 (3 x 416 tiles): warm {warm:6.1f} us, first pass {cold:6.1f} us")
+        print(f"RLstep {label} 3v2 (3 x 416 tiles): warm {warm:6.1f} us CPU ({wall:6.1f} us wall), "
+              f"first pass {cold:6.1f} us CPU")
 
     agent = SmdpAgent(widths, 3, LearnerConfig(), seed=2)
     for _ in range(3):                                   # the states of a ~long run
-        run_steps(agent, make_states(rng, 30_000))
+        run_steps(agent, make_states(rng, 20_000))
     st = agent.coder.table.stats()
     print(f"tiles stored {st.stored} of {st.memory} slots (load {st.load:.2%}), displaced by "
           f"collisions {st.displaced} (collision rate {st.collision_rate:.3%}), shared weights 0")
@@ -85,7 +89,7 @@ def main() -> None:
         print(f"weights file {os.path.getsize(path) / 1e3:.0f} kB: save {save_ms:.1f} ms "
               f"(incl. fsync), load {load_ms:.1f} ms")
     worst = results["sarsa  lambda=0  "]
-    print(f"RESULT RLstep sarsa 3v2 warm {worst:.1f} us (target <= {TARGET_US:.0f} us): "
+    print(f"RESULT RLstep sarsa 3v2 warm {worst:.1f} us CPU (target <= {TARGET_US:.0f} us): "
           f"{'OK' if worst <= TARGET_US else 'OVER TARGET'}")
 
 
