@@ -598,7 +598,7 @@ class Soak:
                 return (ss[-1]["cycles"] - ss[0]["cycles"]) / max(1e-9, ss[-1]["t"] - ss[0]["t"])
             first, last = rate(post[:third]), rate(post[-third:])
             speed = {"first_third_cycles_per_s": round(first, 1), "last_third_cycles_per_s": round(last, 1)}
-            if first > 0 and last < 0.75 * first:
+            if first > 0 and last < self.a.min_speed_ratio * first:
                 problems.append(f"cycles per second decayed: {first:.0f} -> {last:.0f}")
         if self.server_binds != ["127.0.0.1"]:
             problems.append(f"server sockets bound to {self.server_binds}, not only 127.0.0.1")
@@ -662,6 +662,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--sample-every", type=float, default=2.0)
     p.add_argument("--start-timeout", type=float, default=120.0)
     p.add_argument("--no-faults", action="store_true")
+    p.add_argument("--min-speed-ratio", type=float, default=0.75,
+                   help="the last third's cycles/s must be at least this share of the first's")
     return p
 
 

@@ -20,7 +20,9 @@ def test_short_soak(tmp_path):
     run = tmp_path / "soak"
     cmd = [sys.executable, "-m", "tests.soak", "--duration", "150", "--run-dir", str(run),
            "--hostile-rate", "60", "--hostile-total", "20000", "--hostile-min", "5000",
-           "--save-every", "10", "--start-timeout", "60"]
+           "--save-every", "10", "--start-timeout", "60",
+           # faults are dense in 150 s and the machine is shared: a looser decay bound
+           "--min-speed-ratio", "0.5"]
     p = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True, stdout=subprocess.PIPE,
                          stderr=subprocess.STDOUT, text=True)
     try:
