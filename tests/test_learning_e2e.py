@@ -82,7 +82,5 @@ def test_launch_run_ends_learning_episodes(tmp_path):
     counts = [_episodes(run / "weights" / f"keeper-{u}.w") for u in (1, 2, 3)]
     assert max(counts) >= MIN_EPISODES, (
         f"learning keepers saw no episode end in a 20-episode launch run (episodes per keeper "
-        f"{counts}). rcssserver delivers a trainer's (say training Keepaway 1) to v7+ players as "
-        f"(hear T referee \"training Keepaway 1\") (server/hear.py sends 'coach' instead), and "
-        f"the keeper must accept the quoted form as well as the built-in referee's unquoted one "
-        f"(player/client.py)")
+        f"{counts}): the keeper must take the trainer's (hear T coach \"training Keepaway 1\") "
+        f"as an episode reset (player/client.py)")
