@@ -74,7 +74,7 @@ def test_launch_run_ends_learning_episodes(tmp_path):
         [sys.executable, "-m", "launch", "--keepers", "3", "--takers", "2", "--field", "20",
          "--episodes", "20", "--port", str(free_base_port()), "--run-dir", str(run),
          "--seed", "3", "--quiet"],
-        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         proc.wait(timeout=150)
     finally:
