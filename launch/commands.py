@@ -23,6 +23,13 @@ def server_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
         "game_logging": "true" if args.game_log else "false",
         "text_logging": "false",
     })
+    if args.referee == "server":
+        # rcssserver's KeepawayRef; play starts with the launcher's (dispstart), as keepaway.py did
+        params.update({"coach": "false", "keepaway": "true", "keepaway_start": "-1",
+                       "keepaway_logging": "true", "keepaway_log_dir": str(run_dir),
+                       "keepaway_log_fixed": "true", "keepaway_log_fixed_name": "keepaway"})
+    else:
+        params.update({"coach": "true", "keepaway": "false"})  # our coach is the trainer
     if args.game_log:
         params.update({"game_log_dir": str(run_dir), "game_log_fixed": "true",
                        "game_log_fixed_name": "game", "game_log_compression": "0"})

@@ -17,16 +17,14 @@ KEEPER_POLICIES = ("learned", "handcoded", "hold", "random")
 TAKER_POLICIES = ("handcoded", "all-to-ball", "random")
 
 LAUNCHER_SERVER_PARAMS = {
-    "coach": "true",
     "half_time": "-1",
     "use_offside": "false",
     "forbid_kick_off_offside": "false",
     "stamina_inc_max": "3500",
     "synch_offset": "80",
 }
-"""What keepaway.sh passes to rcssserver besides ports and logging (keepaway-players.md 12.1).
-``coach=true`` because our coach process (the trainer) runs the episodes, not the built-in
-referee."""
+"""What keepaway.sh passes to rcssserver besides ports, logging and the referee choice
+(keepaway-players.md 12.1)."""
 
 
 def add_run_arguments(p: argparse.ArgumentParser) -> None:
@@ -52,6 +50,9 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     m.add_argument("--realtime", dest="synch", action="store_false",
                    help="real-time mode: 100 ms per cycle")
     g.add_argument("--seed", type=int, help="base seed (default: drawn and recorded)")
+    g.add_argument("--referee", choices=("coach", "server"), default="coach",
+                   help="who runs the episodes: our coach process over the trainer port "
+                        "(default), or the server's built-in keepaway referee")
 
     r = p.add_argument_group("run")
     r.add_argument("--run-dir", type=Path, help="run directory (default runs/<date>-<KvT>-<L>m)")
@@ -103,7 +104,7 @@ def config_dict(args: argparse.Namespace, commands: dict[str, list[str]]) -> dic
         "sim_hours": args.sim_hours if args.sim_hours is not None else -1.0,
         "port": args.port, "host": args.host,
         "external_keepers": args.external_keepers, "external_takers": args.external_takers,
-        "max_restarts": args.max_restarts,
+        "max_restarts": args.max_restarts, "referee": args.referee,
         "load_weights": str(args.load_weights or ""),
     }
     return {"run": run, "commands": {k: v for k, v in commands.items()}}

@@ -43,6 +43,14 @@ class MonitorProbe:
                 pass
         self.sock.close()
 
+    def kick_off(self) -> None:
+        """``(dispstart)``: in keepaway mode the server goes straight to play_on."""
+        if self.peer is not None:
+            try:
+                self.sock.sendto(b"(dispstart)\0", self.peer)
+            except OSError:
+                pass
+
     def counts(self, timeout: float = 2.0) -> tuple[int, int]:
         """Enabled players (left, right) in the next show message."""
         deadline = time.monotonic() + timeout

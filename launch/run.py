@@ -60,7 +60,11 @@ class Run:
         self.takers = [Child(f"taker-{i}", "taker", commands.taker_argv(a, i), d / f"taker-{i}.log")
                        for i in range(1, a.takers - a.external_takers + 1)]
         self.coach = Child("coach", "coach", commands.coach_argv(a, d), d / "coach.log")
+        self.clients = [*self.keepers, *self.takers]
+        if a.referee == "coach":
+            self.clients.append(self.coach)
         self._last_curve = 0.0
+        self._server_starts = 0
 
     # ----------------------------------------------------------------- setup
     def say(self, msg: str) -> None:
@@ -83,7 +87,7 @@ class Run:
                     found += 1
             if not found:
                 raise ChildFailed(f"--load-weights {src}: no keeper-<i>.w files there")
-        cmds = {c.name: c.argv for c in [self.server, *self.keepers, *self.takers, self.coach]}
+        cmds = {c.name: c.argv for c in [self.server, *self.clients]}
         (self.dir / "config.toml").write_text(to_toml(config_dict(self.args, cmds)))
 
     # ----------------------------------------------------------------- start
@@ -102,10 +106,26 @@ class Run:
                 self._start_player(probe, t, left=a.keepers, right=i)
             if a.external_takers:
                 self._wait_external(probe, a.keepers, a.takers, "takers")
-        self.group.spawn(self.coach)
+            if a.referee == "server":
+                self._kick_off(probe)
+        if a.referee == "coach":
+            self.group.spawn(self.coach)
         self.say(f"launch: {a.keepers} keepers vs {a.takers} takers, {a.field:g} m region, "
                  f"{'synchronous' if a.synch else 'real-time'} mode, seed {a.seed}; "
                  f"run directory {self.dir}")
+
+    def _kick_off(self, probe: MonitorProbe) -> None:
+        """Built-in referee: start play as keepaway.py did, with a monitor's (dispstart)."""
+        deadline = time.monotonic() + 15.0
+        while time.monotonic() < deadline:
+            probe.kick_off()
+            end = time.monotonic() + 1.0
+            while time.monotonic() < end:
+                if self.kwy.path.exists():
+                    return
+                time.sleep(0.02)
+        raise ChildFailed("the server did not start play after (dispstart) (no keepaway.kwy "
+                          f"after 15 s):\n{self.server.tail()}")
 
     def _clash_message(self, busy: list[int]) -> str:
         try:
@@ -183,7 +203,7 @@ class Run:
         if not self.server.alive:
             self._restart(self.server, self._restart_stack)
             return
-        for c in [*self.keepers, *self.takers, self.coach]:
+        for c in self.clients:
             if not c.alive:
                 self._restart(c, lambda c=c: self.group.spawn(c))
 
@@ -198,14 +218,23 @@ class Run:
         how()
 
     def _restart_stack(self) -> None:
-        """The server died: every client lost it, so start everything again in order."""
-        self.group.stop_all([[*self.keepers, *self.takers, self.coach]], grace=3.0)
+        """The server died: every client lost it, so start everything again in order.
+
+        The built-in referee starts a new .kwy (as rcssserver does): the old one is kept aside."""
+        self.group.stop_all([self.clients], grace=3.0)
+        if self.args.referee == "server" and self.kwy.path.exists():
+            self._server_starts += 1
+            aside = self.kwy.path.with_name(f"keepaway-before-restart-{self._server_starts}.kwy")
+            self.kwy.path.rename(aside)
+            self.warn(f"the server's episodes so far are in {aside}; counting starts again")
+            self.kwy = KwyLog(self.kwy.path)
+            self.progress.log = self.kwy
         self.start()
 
     # ----------------------------------------------------------------- stop
     def stop(self) -> None:
         """Players and coach first (keepers save weights on SIGTERM), then the server."""
-        self.group.stop_all([[*self.keepers, *self.takers, self.coach], [self.server]], grace=3.5)
+        self.group.stop_all([self.clients, [self.server]], grace=3.5)
 
     def write_curve(self) -> None:
         self.kwy.poll()

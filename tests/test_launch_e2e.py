@@ -119,3 +119,18 @@ def test_external_keeper_slot_and_sigint(tmp_path):
         if ext is not None:
             _kill_group(ext)
     assert (run / "curve.csv").exists()
+
+
+@pytest.mark.timeout(120)
+def test_built_in_referee(tmp_path):
+    run = tmp_path / "run"
+    p = _launch(["--episodes", "15", "--referee", "server", "--quiet"], run)
+    try:
+        out, err = p.communicate(timeout=110)
+    finally:
+        _kill_group(p)
+    assert p.returncode == 0, err[-3000:]
+    log = read_kwy(run / "keepaway.kwy")
+    assert log.episodes >= 15 and log.header["Region"] == "20 x 20"
+    assert not (run / "coach.log").exists()
+    assert "server::keepaway=true" in (run / "config.toml").read_text()
