@@ -39,6 +39,11 @@ MISSED_TIMEOUT = 1.25
 """rcssserver's wait for the (done)s of one cycle, in seconds (25 * 50 ms)."""
 
 
+def _log_text(data: bytes) -> str:
+    """A received datagram as the text log prints it (up to the NUL)."""
+    return data.split(b"\0", 1)[0].decode("latin-1")
+
+
 def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
@@ -269,18 +274,29 @@ class Server:
             if len(data) > 8192:
                 s.send(TOO_LONG)
                 return
+            logs = self.logs
+            if logs is not None and logs.rcl is None:
+                logs = None
             if s.kind == "player":
                 p = s.obj
+                if logs is not None:  # rcssserver logs a command before executing it
+                    logs.recv_player(world, p, _log_text(data))
                 for r in commands.execute(world, p, data):
                     s.send(r)
-                if self.logs is not None:
-                    self.logs.recv_player(world, p, data.split(b"\0", 1)[0].decode("latin-1"))
                 if not p.enabled:
                     self._drop(s)
             else:
-                for r in s.obj.handle(world, data):
+                obj = s.obj
+                if logs is not None:
+                    team = None if s.kind == "trainer" else world.team_name(obj.side)
+                    logs.recv_coach(world, _log_text(data), team)
+                replies = obj.handle(world, data)
+                # rcssserver announces a play-mode change to everyone (the trainer included)
+                # before the command's (ok ...) goes out.
+                self._flush_referee()
+                for r in replies:
                     s.send(r)
-                if s.obj.closed:
+                if obj.closed:
                     self._drop(s)
         except Exception as e:
             _log(f"server: error executing {data[:80]!r} from {s.kind} {s.addr}: {e!r}")

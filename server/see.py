@@ -244,18 +244,52 @@ def _rel_dir(o: _Observer, dx: float, dy: float) -> float:
     return a
 
 
+# Flags that may be seen, per (flag table, cone, 1 m cell, 10 degree head bin): a superset of
+# the flags in the cone or the near zone from any point of the cell with any head direction of
+# the bin, in table order.  The exact rcssserver test in ``_flags`` then runs on ~25 flags
+# instead of 55, with the same result.
+_CELL = 1.0
+_BINS = 36
+_BIN = TWO_PI / _BINS
+_CELL_R = _CELL * 0.5 * math.sqrt(2.0)
+_CANDIDATES: dict[tuple, tuple] = {}
+_CANDIDATES_MAX = 1 << 15
+
+
+def _candidates(table: tuple, half: float, near: float, px: float, py: float,
+                hdir: float) -> tuple:
+    """The flags of ``table`` that may be seen from (px, py) with head direction ``hdir``."""
+    cx = math.floor(px / _CELL)
+    cy = math.floor(py / _CELL)
+    k = int((hdir % TWO_PI) / _BIN) % _BINS
+    key = (id(table), half, near, cx, cy, k)
+    hit = _CANDIDATES.get(key)
+    if hit is not None:
+        return hit
+    ccx, ccy = (cx + 0.5) * _CELL, (cy + 0.5) * _CELL
+    hc = (k + 0.5) * _BIN
+    out = []
+    for entry in table:
+        dx, dy = entry[0] - ccx, entry[1] - ccy
+        dist = math.hypot(dx, dy)
+        if dist <= near + _CELL_R + 1e-6 or dist <= _CELL_R:
+            out.append(entry)
+            continue
+        a = math.remainder(math.atan2(dy, dx) - hc, TWO_PI)
+        if abs(a) < half + _BIN * 0.5 + math.asin(_CELL_R / dist) + 1e-6:
+            out.append(entry)
+    if len(_CANDIDATES) >= _CANDIDATES_MAX:
+        _CANDIDATES.clear()
+    hit = _CANDIDATES[key] = tuple(out)
+    return hit
+
+
 def _flags(o: _Observer, out: list[str], rng: Any) -> None:
     names = o.names
     px, py = o.x, o.y
     half, vmax, near = o.half, o.land_max, o.vis_dist
     near2 = near * near * (1.0 + 1e-9)
-    near_m = near * (1.0 + 1e-9)
     high = o.high
-    # Cheap cone pre-test in the head frame (with margins): only flags that may be in view or
-    # near get the exact rcssserver computation below.
-    hx, hy = math.cos(o.body + o.head), math.sin(o.body + o.head)
-    narrow = half < _HALF_PI - 1e-3
-    tan_half = math.tan(half + 1e-6) if narrow else 0.0
     memo = o.land_memo.cache if o.self_focus and not o.gauss else None
     lq = o.land_q
     body, head = o.body, o.head
@@ -263,19 +297,8 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
     rnd = o.rnd
     ffar, ftoo = o.flag_far, o.flag_too
     mvx, mvy = 0.0 - o.vx, 0.0 - o.vy
-    c0 = px * hx + py * hy
-    c1 = py * hx - px * hy
-    for fx, fy, name, close in (names.flags_new if o.version >= 4.0 else names.flags_old):
-        if narrow:
-            # |fwd| > near means the flag is farther than visible_distance, so only the cone
-            # counts; flags within visible_distance ahead or behind go to the exact test.
-            fwd = fx * hx + fy * hy - c0
-            if fwd > near_m:
-                side = fy * hx - fx * hy - c1
-                if side > tan_half * fwd or -side > tan_half * fwd:
-                    continue
-            elif fwd < -near_m:
-                continue
+    table = names.flags_new if o.version >= 4.0 else names.flags_old
+    for fx, fy, name, close in _candidates(table, half, near, px, py, body + head):
         dx = fx - px
         dy = fy - py
         d2 = dx * dx + dy * dy

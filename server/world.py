@@ -278,6 +278,8 @@ class World:
         self.referee_out: list[str] = []
         self._kicked_off = False
         self._seed_generators("start")
+        for p in self.players:  # rcssserver's Player constructor: full body even off the pitch
+            self.recover(p)
 
     def _seed_generators(self, phase: str) -> None:
         # String seeds hash deterministically (sha512), independent of PYTHONHASHSEED.

@@ -18,8 +18,6 @@ def capture_world(**sp_over) -> World:
         sp.set(k, v)
     pp = PlayerParam()
     w = World(sp, pp, generate_player_types(sp, pp, seed=1), seed=1)
-    for p in w.players:
-        w.recover(p)
     w.team_l, w.team_r = "Keepers", "Takers"
     for side, team, x, y, goalie in (("l", "Keepers", -10.0, 0.0, False), ("r", "Takers", 20.0, -10.0, True)):
         p = w.player(side, 1)
@@ -59,6 +57,13 @@ def test_show_byte_identical_to_capture(version, name):
     assert replies[0].startswith(b"(server_param (audio_cut_dist 50)") and b"(max_monitors -1)" in replies[0]
     assert len(replies) == 2 + 18
     assert mon.show(w) == first_show(name)
+
+
+def test_unconnected_slots_have_full_body():
+    """rcssserver's Player constructor: stamina_max, effort 1, recovery 1, stamina_capacity."""
+    show = Monitor(5).show(capture_world())
+    assert b"((l 2) 0 0 -6 -37 0 0 0 0 (v h 90) (fp 0 0) (s 8000 1 1 130600)" in show
+    assert b"(s 0 0 0 0)" not in show
 
 
 def test_show_follows_time_and_pointing_quantisation():

@@ -160,3 +160,77 @@ def test_online_coach_init_and_commands():
     w.change_play_mode("play_on")
     w.time = 30
     assert run(c, w, '(say (freeform "late"))') == ["(error cannot_say_freeform_while_playon)"]
+
+
+def test_stranger_on_trainer_port_gets_rcssserver_answers():
+    """bad_input_trainer.txt / bad_input_player_monitor.txt: a non-init datagram from an
+    address without a session."""
+    w = make_world(coach=True)
+    for cmd in ("(look)", "(change_mode play_on)"):
+        assert accept_trainer(w, b(cmd), True) == (None, [b("(error already_have_offline_coach)")])
+    assert accept_trainer(make_world(), b("(look)"), False) == (
+        None, [b("(error connected_offline_coach_without_coach_mode)")])
+
+
+def _app_with_sessions(tmp_path):
+    """An in-process server (no sockets) with one player, a trainer and an online coach."""
+    from protocol.params import PlayerParam, ServerParam
+    from server import roster
+    from server.app import Server
+    from server.gamelog import Logs
+    from server.network import Session
+
+    sp = ServerParam()
+    for k, v in dict(coach=True, text_log_dir=str(tmp_path), text_log_fixed=True,
+                     text_log_fixed_name="t", game_logging=False).items():
+        sp.set(k, v)
+    server = Server(sp, PlayerParam(), seed=1)
+    w = server.world
+    server.logs = Logs(w)
+    p = roster.add_player(w, "Keepers", 15.0, False)
+
+    def session(kind, obj):
+        return Session(kind, obj, ("127.0.0.1", 9), obj.version, server._on_session,
+                       server._on_session_error)
+
+    ps = session("player", p)
+    server.player_sessions[p.index] = ps
+    server._rebuild_active()
+    t, _ = accept_trainer(w, b("(init (version 15))"), False)
+    ts = session("trainer", t)
+    server.trainer = ts
+    c, _ = accept_online_coach(w, b("(init Keepers (version 15))"), [])
+    cs = session("coach", c)
+    server.coaches.append(cs)
+    for s in (ps, ts, cs):
+        s._queue.clear()
+    return server, ps, ts, cs
+
+
+def test_change_mode_announced_before_ok(tmp_path):
+    """rcssserver: the referee's (hear T referee MODE) reaches everyone (trainer with ear on
+    included) before the trainer's (ok change_mode)."""
+    server, ps, ts, _cs = _app_with_sessions(tmp_path)
+    server._execute(ts, b("(ear on)"))
+    ts._queue.clear()
+    order = []
+    ps.send = lambda d: order.append(("player", d))
+    ts.send = lambda d: order.append(("trainer", d))
+    server._execute(ts, b("(change_mode play_on)"))
+    assert order == [("player", b("(hear 0 referee play_on)")),
+                     ("trainer", b("(hear referee 0 play_on)")),  # the trainer form
+                     ("trainer", b("(ok change_mode)"))]
+    server.close()
+
+
+def test_text_log_records_player_trainer_and_coach_commands(tmp_path):
+    server, ps, ts, cs = _app_with_sessions(tmp_path)
+    server._execute(ps, b("(dash 10)"))
+    server._execute(ts, b("(change_mode play_on)"))
+    server._execute(cs, b("(look)"))
+    server.close()
+    assert (tmp_path / "t.rcl").read_text() == (
+        "0,0\tRecv Keepers_1: (dash 10)\n"
+        "0,0\tRecv Coach: (change_mode play_on)\n"
+        "0,0\t(referee play_on)\n"
+        "0,0\tRecv Keepers_Coach: (look)\n")
