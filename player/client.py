@@ -220,7 +220,7 @@ class Client:
             return
         cmd = ""
         if self.acted < wm.time:
-            t0 = time.perf_counter()
+            t0 = time.thread_time()  # CPU time, not inflated by other processes
             try:
                 act = self.agent.decide()
             except _Stop:
@@ -228,7 +228,7 @@ class Client:
             except Exception as e:  # a bug in one decision must not end the game
                 log(f"{self.team} {wm.unum}: decision failed at {wm.time}: {e!r}")
                 act = Actions()
-            self.decide_time += time.perf_counter() - t0
+            self.decide_time += time.thread_time() - t0
             self.cycles += 1
             wm.note_commands(act.dash, act.turn, act.neck, act.kick_acc)
             cmd = act.encode()

@@ -23,7 +23,6 @@ HOLD_SPOTS = 18        # candidate ball spots round the body
 HOLD_MAX_SPEED = 1.0   # a faster ball could not be stopped next cycle
 HOLD_MOVE_COST = 0.1   # metres of opponent distance traded per metre of ball movement
 HOLD_EDGE = 0.5        # HoldBall keeps the ball this far inside the region
-HOLD_RUSH = 0.6        # how far an opponent gets towards the ball in one full-power dash
 
 
 class Skills:
@@ -225,11 +224,7 @@ class Skills:
         ball = wm.ball
         me = wm.next_pos()
         ball_next = ball.pos + ball.vel
-        opps = []
-        for o in wm.usable_opps():  # where each near opponent will be after dashing at the ball
-            to = ball.pos - o.pos
-            if abs(to) < HOLD_DANGER:
-                opps.append(o.pos + o.vel + to * (HOLD_RUSH / max(abs(to), HOLD_RUSH)))
+        opps = [o.pos + o.vel for o in wm.usable_opps() if abs(o.pos - ball.pos) < HOLD_DANGER]
         settled = abs(ball.vel) < 0.1 and abs(ball_next - me) < 0.85 * p.kickable_area
         if not opps:
             if not settled:
