@@ -221,20 +221,31 @@ class Run:
         """The server died: every client lost it, so start everything again in order.
 
         The built-in referee starts a new .kwy (as rcssserver does): the old one is kept aside."""
-        self.group.stop_all([self.clients], grace=3.0)
-        if self.args.referee == "server" and self.kwy.path.exists():
-            self._server_starts += 1
-            aside = self.kwy.path.with_name(f"keepaway-before-restart-{self._server_starts}.kwy")
-            self.kwy.path.rename(aside)
-            self.warn(f"the server's episodes so far are in {aside}; counting starts again")
-            self.kwy = KwyLog(self.kwy.path)
-            self.progress.log = self.kwy
-        self.start()
+        limit = self.args.max_restarts
+        while True:
+            self.group.stop_all([(self.clients, 3.0)])
+            if self.args.referee == "server" and self.kwy.path.exists():
+                self._server_starts += 1
+                aside = self.kwy.path.with_name(f"keepaway-before-restart-{self._server_starts}.kwy")
+                self.kwy.path.rename(aside)
+                self.warn(f"the server's episodes so far are in {aside}; counting starts again")
+                self.kwy = KwyLog(self.kwy.path)
+                self.progress.log = self.kwy
+            try:
+                self.start()
+                return
+            except ChildFailed as e:
+                if self.server.restarts >= limit:
+                    raise ChildFailed(f"the stack could not be restarted within --max-restarts "
+                                      f"{limit}; the last attempt: {e}") from None
+                self.server.restarts += 1
+                self.warn(f"restarting the stack failed ({e}); again ({self.server.restarts}/{limit})")
 
     # ----------------------------------------------------------------- stop
     def stop(self) -> None:
-        """Players and coach first (keepers save weights on SIGTERM), then the server."""
-        self.group.stop_all([self.clients, [self.server]], grace=3.5)
+        """Players and coach first (keepers save weights on SIGTERM), then the server: at most
+        3 + 1.2 s, so everything is gone within 5 s of the signal."""
+        self.group.stop_all([(self.clients, 3.0), ([self.server], 1.2)])
 
     def write_curve(self) -> None:
         self.kwy.poll()

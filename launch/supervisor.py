@@ -136,12 +136,10 @@ class ProcessGroup:
             except subprocess.TimeoutExpired:
                 pass
 
-    def stop_all(self, order: list[list[Child]], grace: float = 3.5) -> None:
-        """Stop group after group within about ``grace`` seconds overall, then clear the group."""
-        t_end = time.monotonic() + grace
-        for i, group in enumerate(order):
-            left = max(0.2, (t_end - time.monotonic()) / (len(order) - i))
-            self.terminate(group, left)
+    def stop_all(self, order: list[tuple[list[Child], float]]) -> None:
+        """Stop each (group, grace seconds) in turn, then SIGKILL whatever is left in the group."""
+        for group, grace in order:
+            self.terminate(group, grace)
         if self.pgid is not None:
             try:
                 os.killpg(self.pgid, signal.SIGKILL)

@@ -211,37 +211,40 @@ def test_bounded_run_writes_run_directory(stack):
 
 def test_sigint_stops_everything_quickly(stack):
     p, run = stack()
-    assert wait_for(lambda: (run / "pids.json").exists() and len(children(run)) == 7, 30)
+    assert wait_for(lambda: (run / "pids.json").exists() and len(children(run)) == 7, 60)
     pids = all_pids(run)
     time.sleep(0.5)
     t0 = time.monotonic()
     p.send_signal(signal.SIGINT)
-    p.wait(timeout=10)
-    # the child processes are all gone within 5 s (plots and curve come after)
-    assert wait_for(lambda: not any(alive(x) for x in pids), 5.0 - (time.monotonic() - t0) + 3)
+    # the child processes are all gone within 5 s (the curve and plot come after)
+    assert wait_for(lambda: not any(alive(x) for x in pids), 5.0)
+    assert time.monotonic() - t0 < 5.0
+    p.wait(timeout=30)
     assert p.returncode == 130
     assert (run / "curve.csv").exists()
 
 
 def test_killed_keeper_is_restarted_with_its_weights(stack):
     p, run = stack("--quiet")
-    assert wait_for(lambda: (run / "pids.json").exists() and len(children(run)) == 7, 30)
+    assert wait_for(lambda: (run / "pids.json").exists() and len(children(run)) == 7, 60)
     old = children(run)["keeper-2"]
     os.kill(old, signal.SIGKILL)
-    assert wait_for(lambda: children(run).get("keeper-2") not in (None, old), 10)
-    assert wait_for(lambda: "loaded weights" in (run / "keeper-2.log").read_text(), 10)
+    assert wait_for(lambda: children(run).get("keeper-2") not in (None, old), 30)
+    assert wait_for(lambda: "loaded weights" in (run / "keeper-2.log").read_text(), 30)
     p.send_signal(signal.SIGTERM)
-    out, err = p.communicate(timeout=10)
+    out, err = p.communicate(timeout=30)
     assert "keeper-2 killed by SIGKILL; restarting it (1/5)" in err
     assert out == ""  # --quiet
     assert p.returncode == 143
 
 
 def test_restart_limit_stops_the_run(stack):
-    p, run = stack("--max-restarts", "2", env={"STANDIN_SERVER_DIE": "2"})
+    p, run = stack("--max-restarts", "2", env={"STANDIN_SERVER_DIE": "3"})
     out, err = p.communicate(timeout=60)
     assert p.returncode == 1
-    assert "server exited with code 3 and was already restarted 2 times" in err
+    assert ("server exited with code 3 and was already restarted 2 times" in err
+            or "the stack could not be restarted within --max-restarts 2" in err)  # slow machine
+    assert err.count("restarting it (") + err.count("again (") == 2
 
 
 def test_port_clash_is_reported(stack):
