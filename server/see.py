@@ -244,16 +244,18 @@ def _rel_dir(o: _Observer, dx: float, dy: float) -> float:
     return a
 
 
-# Flags that may be seen, per (flag table, cone, 1 m cell, 10 degree head bin): a superset of
-# the flags in the cone or the near zone from any point of the cell with any head direction of
-# the bin, in table order.  The exact rcssserver test in ``_flags`` then runs on ~25 flags
-# instead of 55, with the same result.
+# Flags that may be seen, per (flag table, cone, near zone, 1 m cell, 10 degree head bin): a
+# superset of the flags in the cone or the near zone from any point of the cell with any head
+# direction of the bin, in table order.  The exact rcssserver test in ``_flags`` then runs on
+# ~25 flags instead of 55, with the same result.  Widening the cone by half a bin and moving
+# its apex back by r / sin(half angle) (r: the cell's half diagonal) covers every observer of
+# the cell, so a miss costs no more than one plain pre-test of the 55 flags.
 _CELL = 1.0
 _BINS = 36
 _BIN = TWO_PI / _BINS
-_CELL_R = _CELL * 0.5 * math.sqrt(2.0)
+_CELL_R = _CELL * 0.5 * math.sqrt(2.0) * (1.0 + 1e-9) + 1e-9
 _CANDIDATES: dict[tuple, tuple] = {}
-_CANDIDATES_MAX = 1 << 15
+_CANDIDATES_MAX = 1 << 16
 
 
 def _candidates(table: tuple, half: float, near: float, px: float, py: float,
@@ -266,21 +268,29 @@ def _candidates(table: tuple, half: float, near: float, px: float, py: float,
     hit = _CANDIDATES.get(key)
     if hit is not None:
         return hit
-    ccx, ccy = (cx + 0.5) * _CELL, (cy + 0.5) * _CELL
-    hc = (k + 0.5) * _BIN
-    out = []
-    for entry in table:
-        dx, dy = entry[0] - ccx, entry[1] - ccy
-        dist = math.hypot(dx, dy)
-        if dist <= near + _CELL_R + 1e-6 or dist <= _CELL_R:
-            out.append(entry)
-            continue
-        a = math.remainder(math.atan2(dy, dx) - hc, TWO_PI)
-        if abs(a) < half + _BIN * 0.5 + math.asin(_CELL_R / dist) + 1e-6:
-            out.append(entry)
+    wide = half + _BIN * 0.5 + 1e-6
+    if wide >= _HALF_PI - 1e-3:
+        hit = table
+    else:
+        ccx, ccy = (cx + 0.5) * _CELL, (cy + 0.5) * _CELL
+        ux, uy = math.cos((k + 0.5) * _BIN), math.sin((k + 0.5) * _BIN)
+        back = _CELL_R / math.sin(wide)
+        ax, ay = ccx - back * ux, ccy - back * uy
+        tan_w = math.tan(wide)
+        near2 = (near + _CELL_R) ** 2 * (1.0 + 1e-9)
+        out = []
+        for entry in table:
+            fx, fy = entry[0], entry[1]
+            fwd = (fx - ax) * ux + (fy - ay) * uy
+            side = (fy - ay) * ux - (fx - ax) * uy
+            if fwd > 0.0 and -tan_w * fwd < side < tan_w * fwd:
+                out.append(entry)
+            elif (fx - ccx) ** 2 + (fy - ccy) ** 2 <= near2:
+                out.append(entry)
+        hit = tuple(out)
     if len(_CANDIDATES) >= _CANDIDATES_MAX:
         _CANDIDATES.clear()
-    hit = _CANDIDATES[key] = tuple(out)
+    _CANDIDATES[key] = hit
     return hit
 
 

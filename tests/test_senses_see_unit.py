@@ -278,3 +278,47 @@ def test_cone_pretest_never_drops_a_flag():
                 expect.append("(G)" if fl.name[0] == "g" else "(F)")
         got = [o[1:o.index(")") + 1] for o in objs(w, me) if o[2] in "fgFG"]
         assert got == expect, (me.x, me.y, me.body, me.neck, me.view_width)
+
+
+def test_flag_candidates_give_the_same_sees_as_all_flags(monkeypatch):
+    """The per-cell candidate cache only skips flags the exact test would drop: random observers
+    (on and off the pitch, flags at the cone edges, narrow/normal/wide, old and new names,
+    unnormalised angles) get byte-identical sees with and without it."""
+    import server.see as see_mod
+
+    w, me = world()
+    rng = random.Random(11)
+    widths = ("narrow", "normal", "wide")
+    cases = []
+    for i in range(1500):
+        version = (3.0, 15.0, 18.0)[i % 3]
+        x, y = rng.uniform(-70, 70), rng.uniform(-50, 50)
+        if i % 5 == 0:  # exactly on cell corners and flag coordinates
+            x, y = float(round(x)), float(round(y))
+        body = rng.uniform(-180, 180) + (360.0 if i % 7 == 0 else 0.0)
+        neck = rng.uniform(-90, 90)
+        cases.append((version, x, y, body, neck, widths[i % 3]))
+    from protocol.landmarks import FLAGS
+    for i in range(1500):  # a flag 3-8 m away just inside the cone's edge
+        f = FLAGS[rng.randrange(len(FLAGS))]
+        width = widths[i % 3]
+        half = {"narrow": 22.5, "normal": 45.0, "wide": 90.0}[width] - 0.01
+        head = rng.uniform(-180, 180)
+        a = math.radians(head + rng.choice((-half, half)))
+        d = rng.uniform(3.05, 8.0)
+        neck = rng.uniform(-90, 90)
+        cases.append((15.0, f.x - d * math.cos(a), f.y - d * math.sin(a), head - neck, neck, width))
+
+    def sees():
+        out = []
+        for version, x, y, body, neck, width in cases:
+            me.version, me.x, me.y, me.body, me.neck = version, x, y, body, neck
+            me.view_width = width
+            out.append(see_message(w, me, random.Random(5)))
+        return out
+
+    see_mod._CANDIDATES.clear()
+    cached = sees()
+    assert len(see_mod._CANDIDATES) > 100
+    monkeypatch.setattr(see_mod, "_candidates", lambda table, *a: table)
+    assert sees() == cached

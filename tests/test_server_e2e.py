@@ -242,6 +242,7 @@ def test_same_seed_same_game(start_server, client_factory):
         b.until("(think)")  # both now wait in the same think phase
         a.until("(think)")
         t.send("(change_mode play_on)")
+        time.sleep(0.3)  # let the server read it before the (done)s end this think phase
         a.send("(done)")
         b.send("(done)")
         _ok(t, "(ok change_mode")
