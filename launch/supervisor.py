@@ -82,6 +82,7 @@ class ProcessGroup:
         self.cwd, self.env, self.pids_file = cwd, env, pids_file
         self.pgid: int | None = None
         self.children: list[Child] = []
+        self.started: dict[str, list[int]] = {}
 
     def spawn(self, child: Child) -> None:
         child.log.parent.mkdir(parents=True, exist_ok=True)
@@ -93,6 +94,7 @@ class ProcessGroup:
             child.log_offset += len(header)
             child.proc = self._popen(child.argv, out)
         child.started = time.monotonic()
+        self.started.setdefault(child.name, []).append(child.proc.pid)
         if child not in self.children:
             self.children.append(child)
         self.write_pids()
@@ -110,11 +112,13 @@ class ProcessGroup:
         return proc
 
     def write_pids(self) -> None:
-        """pids.json in the run directory: what is running now (the soak harness reads it)."""
+        """pids.json in the run directory: what runs now, and every pid started (the soak
+        harness and the tests read it)."""
         if self.pids_file is None:
             return
         data = {"launcher": os.getpid(), "pgid": self.pgid,
-                "children": {c.name: c.proc.pid for c in self.children if c.alive}}
+                "children": {c.name: c.proc.pid for c in self.children if c.alive},
+                "started": self.started}
         tmp = self.pids_file.with_suffix(".tmp")
         tmp.write_text(json.dumps(data, indent=1))
         os.replace(tmp, self.pids_file)

@@ -346,10 +346,11 @@ class Soak:
 
     def children(self) -> dict[str, int]:
         try:
-            pids = json.loads((self.dir / "pids.json").read_text())["children"]
+            data = json.loads((self.dir / "pids.json").read_text())
+            pids = data["children"]
         except (OSError, ValueError, KeyError):
             return {}
-        self.seen_pids.update(pids.values())
+        self.seen_pids.update(p for ps in data.get("started", {}).values() for p in ps)
         return pids
 
     def targets(self):

@@ -17,16 +17,9 @@ import pytest
 
 from launch.kwy import read_kwy
 from launch.ports import free_base_port
+from tests.soak import alive
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-        return Path(f"/proc/{pid}/stat").read_text().split(") ")[1][0] != "Z"
-    except (ProcessLookupError, OSError):
-        return False
 
 
 def _children(run: Path) -> dict[str, int]:
@@ -87,7 +80,7 @@ def test_bounded_3v2_with_a_killed_keeper(tmp_path):
     for i in (1, 2, 3):
         assert (run / "weights" / f"keeper-{i}.w").stat().st_size > 0
     assert "episodes" in out and "cycles/s" in out
-    assert not [x for x in seen if _alive(x)]
+    assert not [x for x in seen if alive(x)]
 
 
 @pytest.mark.timeout(120)
@@ -109,7 +102,7 @@ def test_external_keeper_slot_and_sigint(tmp_path):
         pids = list(_children(run).values())
         t0 = time.monotonic()
         p.send_signal(signal.SIGINT)
-        assert _wait(lambda: not any(_alive(x) for x in pids), 5.0)
+        assert _wait(lambda: not any(alive(x) for x in pids), 5.0)
         assert time.monotonic() - t0 < 5.0
         p.wait(30)
         assert p.returncode == 130

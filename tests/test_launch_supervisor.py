@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from launch.ports import free_base_port
+from tests.soak import alive
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -171,19 +172,10 @@ def wait_for(pred, timeout: float) -> bool:
     return False
 
 
-def alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    try:  # a zombie is gone for our purposes
-        return Path(f"/proc/{pid}/stat").read_text().split(") ")[1][0] != "Z"
-    except OSError:
-        return False
-
-
 def all_pids(run_dir: Path) -> list[int]:
-    return list(children(run_dir).values())
+    """Every pid the launcher ever started."""
+    started = json.loads((run_dir / "pids.json").read_text())["started"]
+    return [pid for pids in started.values() for pid in pids]
 
 
 def test_bounded_run_writes_run_directory(stack):
@@ -206,7 +198,7 @@ def test_bounded_run_writes_run_directory(stack):
         assert "(init l" in (run / f"keeper-{i}.log").read_text()
     for i in (1, 2):
         assert "(init r" in (run / f"taker-{i}.log").read_text()
-    assert not any(alive(pid) for pid in all_pids(run) or [])
+    assert len(all_pids(run)) == 7 and not any(alive(pid) for pid in all_pids(run))
 
 
 def test_sigint_stops_everything_quickly(stack):
