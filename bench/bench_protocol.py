@@ -4,8 +4,9 @@ Run: .venv/bin/python bench/bench_protocol.py   (about 10 s)
 
 The messages come from the real rcssserver 19 captures in /work/shared/conformance: the largest
 captured see (a v15 player before kick-off), and a ~1.5 KB see assembled from captured objects
-(every flag of that see, the ball and 22 captured player entries: what a player sees of a full
-game).  The naive reference is a plain regular-expression tokenizer building nested lists,
+(every flag of that see, the ball and captured player entries: about what a player sees of a
+full game): without players' marks, with ``k`` marks (kicked last cycle, common in keepaway) and
+with ``t`` marks (tackling, rare: they take a second decoding pass).  The naive reference is a plain regular-expression tokenizer building nested lists,
 measured in the same run.  Figures are the best of 7 repeats in CPU time of this process
 (``time.process_time``), which other load on the shared cores affects much less than wall time;
 the load average is printed first.
@@ -67,6 +68,17 @@ def naive_parse(data: bytes) -> list:
     return stack[0]
 
 
+def compose(objects: list[bytes], players: list[bytes]) -> bytes:
+    """A see of captured objects: the given ones, then captured player entries up to ~1.5 KB."""
+    objects = list(objects)
+    for p in players:
+        objects.append(p)
+        data = b"(see 0 " + b" ".join(objects + [b"((l r) 62.8 90)"]) + b")\0"
+        if len(data) >= 1500:
+            return data
+    return data
+
+
 def best_us(fn, arg, number: int) -> float:
     """Best of 7 repeats, in CPU microseconds of this process (time.process_time), so that other
     processes on the shared cores do not inflate the figure."""
@@ -80,24 +92,25 @@ def main() -> None:
     flags = re.findall(rb"\(\([fg][^()]*\)[^()]*\)", largest)
     ball = next(m for s in sees for m in re.findall(rb"\(\(b\)[^()]*\)", s))
     players = sorted({m for s in sees for m in re.findall(rb'\(\(p "[^"]*" \d+[^)]*\)[^()]*\)', s)})
-    objects = flags + [ball]
-    full = b""
-    for p in players:  # add captured player entries until the message is ~1.5 KB
-        objects.append(p)
-        full = b"(see 0 " + b" ".join(objects + [b"((l r) 62.8 90)"]) + b")\0"
-        if len(full) >= 1500:
-            break
+    plain = [p for p in players if not p.endswith((b" t)", b" k)"))]
+    kicked = [p for p in players if p.endswith(b" k)")]
+    tackling = [p for p in players if p.endswith(b" t)")]
+    full = compose(flags + [ball], plain)
+    full_k = compose(flags + [ball], kicked + plain)
+    full_t = compose(flags + [ball], tackling + plain)
     sense = max(captured(b"(sense_body "), key=len)
 
     rows = []
     for label, msg in ((f"see {len(largest) - 1} B (largest captured)", largest),
-                       (f"see {len(full) - 1} B (captured objects)", full)):
+                       (f"see {len(full) - 1} B (captured objects)", full),
+                       (f"see {len(full_k) - 1} B (captured, with k marks)", full_k),
+                       (f"see {len(full_t) - 1} B (captured, with t marks)", full_t)):
         n_obj = len(parse_see(msg).objects)
         typed = best_us(parse_see, msg, 3000)
-        exact = best_us(parse, msg, 300)
         naive = best_us(naive_parse, msg, 1000)
         rows.append((f"parse {label}, {n_obj} objects -> typed", typed, naive))
-        rows.append((f"  exact sexp.parse of the same (generic lists)", exact, naive))
+        if msg is full:
+            rows.append(("  exact sexp.parse of the same (generic lists)", best_us(parse, msg, 300), naive))
     see = parse_see(full)
     rows.append((f"format see {len(full) - 1} B from typed objects", best_us(lambda s: s.format(), see, 3000), None))
     sb = parse_sense_body(sense)
@@ -109,10 +122,9 @@ def main() -> None:
     for label, us, ref in rows:
         extra = f"{ref:9.1f} {ref / us:7.1f}x" if ref else ""
         print(f"{label:62} {us:8.1f} {extra}")
-    target = rows[2][1]
+    label, target, ref = next(r for r in rows if "(captured objects)" in r[0])
     print(f"target: parse a ~1.5 KB see <= 15 us and >= 3x the naive reference: "
-          f"{target:.1f} us, {rows[2][2] / target:.1f}x -> {'MET' if target <= 15 and rows[2][2] / target >= 3 else 'NOT MET'}")
-
+          f"{target:.1f} us, {ref / target:.1f}x -> {'MET' if target <= 15 and ref / target >= 3 else 'NOT MET'}")
 
 if __name__ == "__main__":
     main()

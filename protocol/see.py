@@ -8,8 +8,10 @@ S-expression into JSON with C-level byte operations only (one ``bytes.translate`
 ``bytes.replace``) and lets ``msgspec.json`` build the objects.  Anything the fast path does not
 recognise (other white space, unusual atoms, malformed input) goes through the exact parser
 :func:`protocol.sexp.parse`, which also reports the error offset.  Both paths give equal results
-for canonically spaced input (as rcssserver prints it); with extra spaces inside a name the fast
-path keeps them in ``key`` (``"p,"`` for ``(p )``) where the exact path normalises.
+on what rcssserver can send: canonical spacing, and team names without spaces, parentheses or
+quotes (rcssserver refuses such names at init).  On other input the fast path may read names
+differently (``"p,"`` for ``(p )``, or split a quoted name holding ``)``), but it never raises
+anything but :class:`~protocol.sexp.ProtocolError` and the properties never raise.
 
 Numbers are ints or floats as printed; the fast path reads ``-0`` as 0 (``exact=True`` keeps
 the sign, for byte-exact re-encoding).
@@ -27,8 +29,7 @@ Names per client version: :func:`landmark_name` and :func:`player_name` (short n
 
 from __future__ import annotations
 
-import re
-from typing import Iterable
+from typing import Annotated, Iterable
 
 import msgspec
 
@@ -47,7 +48,7 @@ class SeenObject(msgspec.Struct, array_like=True, gc=False):
     Values are numbers, or the trailing ``"t"`` (tackling) / ``"k"`` (kicked) mark of players.
     """
 
-    key: str
+    key: Annotated[str, msgspec.Meta(min_length=1)]
     v0: _Num = None
     v1: _Num = None
     v2: _Num = None
@@ -283,8 +284,6 @@ def _json_table() -> bytes:
 
 
 _TO_JSON = _json_table()
-_QUOTED_TEAM = re.compile(rb'\(p "[^" ()]+"(?=[ )])')
-"""A well-formed quoted team name; the fast path takes no other quotes."""
 _DECODE_SEE = msgspec.json.Decoder(See).decode
 _DECODE_GLOBAL = msgspec.json.Decoder(SeeGlobal).decode
 
@@ -299,15 +298,27 @@ def _fast(data: bytes, head: bytes, decode, tail: bytes):
     if not (data.startswith(head) and sp > start and data.startswith(b" ((", sp) and end - sp > 6
             and data[end - 2:end] == b"))"):
         return None
-    first = data.find(b'"')
-    if first >= 0 and data.count(b'"', first) != 2 * len(_QUOTED_TEAM.findall(data, max(first - 4, 0))):
-        return None
-    body = (data[sp + 3:end - 2].translate(_TO_JSON)
-            .replace(b'",((', b'],["').replace(b",t]", b',"t"]').replace(b",k]", b',"k"]'))
-    if body[-2:] in (b",t", b",k"):
-        body = body[:-1] + b'"' + body[-1:] + b'"'
+    if data.count(b'"') & 1:
+        return None  # an unterminated string: the exact parser reports it
+    # players' t/k marks are bare words in JSON and must be quoted: "k" (kicked last cycle) is
+    # common in keepaway (holding keepers kick every cycle), "t" (tackling) rare, so its fix is
+    # only applied when the first decoding fails
+    body = data[sp + 3:end - 2].translate(_TO_JSON).replace(b'",((', b'],["')
+    if b"(" in body:
+        return None  # a parenthesis inside a name, or nesting: not a see rcssserver writes
+    body = body.replace(b",k]", b',"k"]')
+    if body[-2:] == b",k":
+        body = body[:-1] + b'"k"'
+    head = b"[" + data[start:sp] + b',[["'
     try:
-        return decode(b"[" + data[start:sp] + b',[["' + body + b"]]" + tail)
+        return decode(head + body + b"]]" + tail)
+    except (msgspec.DecodeError, msgspec.ValidationError):
+        pass
+    body = body.replace(b",t]", b',"t"]')
+    if body[-2:] == b",t":
+        body = body[:-1] + b'"t"'
+    try:
+        return decode(head + body + b"]]" + tail)
     except (msgspec.DecodeError, msgspec.ValidationError):
         return None
 
