@@ -58,7 +58,7 @@ class BallStuckReferee:
             if self.count >= sp.drop_ball_time:
                 self.x, self.y = b.x, b.y
                 self.count = 0
-                drop_ball(world, b.x, b.y)
+                drop_ball(world, b.x, b.y, referee=True)
         else:
             self.x, self.y = b.x, b.y
             self.count = 0

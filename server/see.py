@@ -306,6 +306,8 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
     wrap = not (-PI <= body <= PI and -PI <= head <= PI)
     rnd = o.rnd
     ffar, ftoo = o.flag_far, o.flag_too
+    fspan = ftoo - ffar
+    rand = rng.random
     mvx, mvy = 0.0 - o.vx, 0.0 - o.vy
     table = names.flags_new if o.version >= 4.0 else names.flags_old
     for fx, fy, name, close in _candidates(table, half, near, px, py, body + head):
@@ -339,7 +341,7 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
         noisy, ntext = hit if hit is not None else o.dist(fx, fy, d, True, rng)
         if not seen:
             out.append(" (%s %s %s)" % (close, ntext, dtext))
-        elif noisy <= ffar or (noisy < ftoo and not _omit(noisy, ffar, ftoo, rng)):
+        elif noisy <= ffar or (noisy < ftoo and rand() >= (noisy - ffar) / fspan):  # _omit
             out.append(" (%s %s %s%s)" % (name, ntext, dtext,
                                          _chg(mvx, mvy, dx, dy, d, noisy, o.gauss)))
         else:

@@ -27,6 +27,7 @@ import math
 import re
 from typing import TYPE_CHECKING, Iterable
 
+from protocol.landmarks import PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH, PITCH_MARGIN
 from protocol.sexp import fmt_num
 from server.physics import collisions
 from server.world import PLAY_MODE_ID, TEAM_SIZE
@@ -106,10 +107,48 @@ def _clamp_to_pitch(x: float, y: float) -> tuple[float, float]:
     return (max(-PITCH_HALF_L, min(PITCH_HALF_L, x)), max(-PITCH_HALF_W, min(PITCH_HALF_W, y)))
 
 
-def drop_ball(world: "World", x: float, y: float) -> None:
-    """``Stadium::dropBall``: ball placed (inside the pitch), drop_ball, then play_on."""
-    place_ball(world, *_clamp_to_pitch(x, y))
+_FIELD_HALF_L = PITCH_HALF_L + PITCH_MARGIN
+_FIELD_HALF_W = PITCH_HALF_W + PITCH_MARGIN
+_PENALTY_X = PITCH_HALF_L - PENALTY_AREA_LENGTH
+_PENALTY_HALF_W = PENALTY_AREA_WIDTH * 0.5
+_EPS = 1.0e-10
+
+
+def place_players_in_field(world: "World") -> None:
+    """``Stadium::placePlayersInField``: an enabled player outside the pitch plus its margin
+    goes to the nearest edge of that area (velocity kept)."""
+    hl, hw = _FIELD_HALF_L, _FIELD_HALF_W
+    for p in world.players:
+        if not p.enabled or (-hl <= p.x <= hl and -hw <= p.y <= hw):
+            continue
+        x, y = p.x, p.y
+        if min(abs(x + hl), abs(x - hl)) < min(abs(y + hw), abs(y - hw)):  # RArea::nearestEdge
+            p.x, p.y = (-hl if abs(x + hl) < abs(x - hl) else hl), min(max(y, -hw), hw)
+        else:
+            p.x, p.y = min(max(x, -hl), hl), (-hw if abs(y + hw) < abs(y - hw) else hw)
+
+
+def _out_of_penalty(x: float, y: float) -> tuple[float, float]:
+    """``Referee::moveOutOfPenalty(NEUTRAL, pos)``."""
+    if x <= -_PENALTY_X and abs(y) <= _PENALTY_HALF_W:
+        x = -_PENALTY_X + _EPS
+        y = _PENALTY_HALF_W + _EPS if y > 0 else -_PENALTY_HALF_W - _EPS
+    if x >= _PENALTY_X and abs(y) <= _PENALTY_HALF_W:
+        x = _PENALTY_X - _EPS
+        y = _PENALTY_HALF_W + _EPS if y > 0 else -_PENALTY_HALF_W - _EPS
+    return x, y
+
+
+def drop_ball(world: "World", x: float, y: float, referee: bool = False) -> None:
+    """``Stadium::dropBall`` (a monitor's drop) or, with ``referee``, ``Referee::awardDropBall``
+    (also out of the penalty areas): ball placed inside the pitch, drop_ball, players brought
+    back into the field, then play_on."""
+    x, y = _clamp_to_pitch(x, y)
+    if referee:
+        x, y = _out_of_penalty(x, y)
+    place_ball(world, x, y)
     set_play_mode(world, "drop_ball")
+    place_players_in_field(world)
     set_play_mode(world, "play_on")
 
 
@@ -118,6 +157,7 @@ def call_foul(world: "World", side: str, x: float, y: float) -> None:
     world.announce("foul_" + ("r" if side == "l" else "l"))
     place_ball(world, *_clamp_to_pitch(x, y))
     set_play_mode(world, "free_kick_" + side)
+    place_players_in_field(world)
 
 
 def ball_pos_info(world: "World") -> str:

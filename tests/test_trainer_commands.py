@@ -1,6 +1,8 @@
 """Trainer and online-coach command handling on a constructed world, checked against the
 replies captured from rcssserver 19 (conformance/trainer_v15.txt, bad_input_trainer.txt)."""
 
+import math
+
 import pytest
 
 from server.trainer import OnlineCoach, accept_online_coach, accept_trainer
@@ -234,3 +236,41 @@ def test_text_log_records_player_trainer_and_coach_commands(tmp_path):
         "0,0\tRecv Coach: (change_mode play_on)\n"
         "0,0\t(referee play_on)\n"
         "0,0\tRecv Keepers_Coach: (look)\n")
+
+
+def test_trainer_move_separates_overlapping_players(trainer_world):
+    """Stadium::movePlayer runs collisions(): a player moved onto another is pushed apart."""
+    t, w = trainer_world
+    q = w.player("r", 1)
+    q.team, q.version, q.enabled = "Takers", 15.0, True
+    w.team_r = "Takers"
+    q.x, q.y = 10.0, 10.0
+    assert run(t, w, "(move (player Keepers 1) 10.1 10)") == ["(ok move)"]
+    p = w.player("l", 1)
+    assert p.x > 10.1 and q.x < 10.0  # both moved, along the line between them
+    assert math.hypot(p.x - q.x, p.y - q.y) > 0.1 + 0.4
+
+
+def test_drop_ball_brings_players_back_into_the_field():
+    """Stadium::placePlayersInField on a drop ball; the referee's drop (awardDropBall) also
+    takes the ball out of a penalty area, a monitor's (Stadium::dropBall) does not."""
+    from server.trainer import drop_ball
+
+    w = make_world()
+    spots = {("l", 1): (80.0, 10.0), ("l", 2): (0.0, -50.0), ("l", 3): (60.0, 45.0),
+             ("l", 4): (-57.0, 38.0)}
+    for (side, unum), (x, y) in spots.items():
+        p = w.player(side, unum)
+        p.enabled, p.version, p.team = True, 15.0, "Keepers"
+        p.x, p.y = x, y
+        p.vx = 0.5
+    w.change_play_mode("play_on")
+    drop_ball(w, 50.0, 0.0)
+    assert (w.ball.x, w.ball.y) == (50.0, 0.0) and w.play_mode == "play_on"
+    assert [(w.player(s, u).x, w.player(s, u).y) for s, u in spots] == [
+        (57.5, 10.0), (0.0, -39.0), (57.5, 39.0), (-57.0, 38.0)]
+    assert w.player("l", 1).vx == 0.5
+    drop_ball(w, 50.0, 0.0, referee=True)
+    assert (w.ball.x, w.ball.y) == (36.0 - 1e-10, -20.16 - 1e-10)
+    drop_ball(w, -70.0, 5.0, referee=True)
+    assert (w.ball.x, w.ball.y) == (-36.0 + 1e-10, 20.16 + 1e-10)
