@@ -408,6 +408,10 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
     px, py, half, pmax, near, high = o.x, o.y, o.half, o.player_max, o.vis_dist, o.high
     memo = o.obj_memo.cache if o.self_focus and not o.gauss else None
     oq = o.obj_q
+    rnd = o.rnd
+    obody, ohead = o.body, o.head
+    ovx, ovy = o.vx, o.vy
+    tfar, ttoo, ufar, utoo = o.team_far, o.team_too, o.unum_far, o.unum_too
     for q in world.players:
         if q is me or not q.enabled:
             continue
@@ -418,19 +422,19 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
         seen = -half < ang < half and d < pmax
         if not seen and d > near:
             continue
-        dtext = _INT_TEXT[o.deg(ang) + 360]
+        dtext = _INT_TEXT[(round(ang * RAD2DEG) if rnd else int(ang * RAD2DEG)) + 360]
         hit = memo.get(round(_log(d + EPS) / oq)) if memo is not None else None
         noisy, ntext = hit if hit is not None else o.dist(q.x, q.y, d, False, rng)
         if not seen:
             out.append(" (%s %s %s)" % (names.player_close, ntext, dtext) if high
                        else " (%s %s)" % (names.player_close, dtext))
             continue
-        if _omit(noisy, o.team_far, o.team_too, rng):
+        if noisy > tfar and _omit(noisy, tfar, ttoo, rng):
             out.append(" (%s %s %s)" % (names.too_far, ntext, dtext) if high
                        else " (%s %s)" % (names.too_far, dtext))
             continue
         team = _team_name(o, sp, q)
-        if _omit(noisy, o.unum_far, o.unum_too, rng):
+        if noisy > ufar and _omit(noisy, ufar, utoo, rng):
             name = names.far_fmt % team
             if not high:
                 out.append(" (%s %s)" % (name, dtext))
@@ -444,23 +448,42 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
         if not high:
             out.append(" (%s %s)" % (name, dtext))
             continue
-        chg = _chg(q.vx - o.vx, q.vy - o.vy, dx, dy, d, noisy, o.gauss)
+        chg = _chg(q.vx - ovx, q.vy - ovy, dx, dy, d, noisy, o.gauss)
         if v < 4.0:
             out.append(" (%s %s %s%s)" % (name, ntext, dtext, chg))
             continue
         qbody = q.body * DEG2RAD
-        body_dir = _INT_TEXT[o.deg(normalize_angle(qbody - o.body - o.head)) + 360]
+        a = qbody - obody - ohead  # normalize_angle, inlined
+        if a > TWO_PI or a < -TWO_PI:
+            a = _fmod(a, TWO_PI)
+        if a < -PI:
+            a += TWO_PI
+        if a > PI:
+            a -= TWO_PI
+        body_dir = _INT_TEXT[(round(a * RAD2DEG) if rnd else int(a * RAD2DEG)) + 360]
         if v < 5.0:
             out.append(" (%s %s %s%s %s)" % (name, ntext, dtext, chg, body_dir))
             continue
-        head_dir = _INT_TEXT[o.deg(normalize_angle(q.neck * DEG2RAD + qbody - o.body - o.head))
-                             + 360]
+        a = q.neck * DEG2RAD + qbody - obody - ohead
+        if a > TWO_PI or a < -TWO_PI:
+            a = _fmod(a, TWO_PI)
+        if a < -PI:
+            a += TWO_PI
+        if a > PI:
+            a -= TWO_PI
+        head_dir = _INT_TEXT[(round(a * RAD2DEG) if rnd else int(a * RAD2DEG)) + 360]
         if v < 8.0:
             out.append(" (%s %s %s%s %s %s)" % (name, ntext, dtext, chg, body_dir, head_dir))
             continue
         point = _point_dir(o, q, d, rng) if q.arm_expires > 0 else ""
+        if q.tackle_expires > 0:
+            state = " t"
+        elif v >= 13.0 and q.kick_cycles >= 0:
+            state = " k"
+        else:
+            state = ""
         out.append(" (%s %s %s%s %s %s%s%s)" % (name, ntext, dtext, chg, body_dir, head_dir,
-                                                point, _state_flag(o, q)))
+                                                point, state))
 
 
 # Per line: (index, the coordinate constant on it, its value), for VisualSenderPlayerV1::sendLine
