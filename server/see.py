@@ -255,6 +255,7 @@ _BINS = 36
 _BIN = TWO_PI / _BINS
 _CELL_R = _CELL * 0.5 * math.sqrt(2.0) * (1.0 + 1e-9) + 1e-9
 _CANDIDATES: dict[tuple, tuple] = {}
+_SHARED: dict[tuple, tuple] = {}
 _CANDIDATES_MAX = 1 << 16
 
 
@@ -290,7 +291,8 @@ def _candidates(table: tuple, half: float, near: float, px: float, py: float,
         hit = tuple(out)
     if len(_CANDIDATES) >= _CANDIDATES_MAX:
         _CANDIDATES.clear()
-    _CANDIDATES[key] = hit
+        _SHARED.clear()
+    hit = _CANDIDATES[key] = _SHARED.setdefault(hit, hit)  # neighbouring cells share sets
     return hit
 
 
