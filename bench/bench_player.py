@@ -102,6 +102,9 @@ def replay(lines: list[str]) -> tuple[list[float], list[float]]:
             t_cycle = 0.0
         t0 = clock()
         c._handle(text)
+        if c.think_pending:
+            c.think_pending = False
+            c._act(done=True)
         t_cycle += clock() - t0
     c.sock.close()
     return without, with_ball

@@ -9,6 +9,7 @@ is reset) until the server answers or ``give_up`` seconds pass.
 
 from __future__ import annotations
 
+import select
 import signal
 import socket
 import sys
@@ -58,6 +59,7 @@ class Client:
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.server: tuple[str, int] | None = None
         self.synch = False
+        self.think_pending = False
         self.acted = -1
         self.deadline: float | None = None
         self.cycles = 0
@@ -167,6 +169,9 @@ class Client:
                 self.record.write(text.replace("\n", " ") + "\n")
             if self._handle(text):
                 return True
+            if self.think_pending and not select.select((sock,), (), (), 0)[0]:
+                self.think_pending = False
+                self._act(done=True)
 
     def _handle(self, text: str) -> bool:
         wm = self.wm
@@ -183,9 +188,12 @@ class Client:
                 if not self.synch and self.acted < wm.time and self.deadline is not None:
                     self._act()
         elif text.startswith("(think"):
+            # Answer once the queue is empty: a client that fell a cycle behind (its (done)
+            # came after the server's timeout) drains the backlog and answers only the latest
+            # think, which puts it back in step with the server.
             self.synch = True
             self.deadline = None
-            self._act(done=True)
+            self.think_pending = True
         elif text.startswith("(hear "):
             parts = text[6:].rstrip(")").split(None, 2)
             if len(parts) == 3:

@@ -19,7 +19,7 @@ class KeeperAgent:
     def __init__(self, wm: WorldModel, policy: KeeperPolicy, n_keepers: int, n_takers: int,
                  region: tuple[float, float]) -> None:
         self.wm = wm
-        self.sk = Skills(wm, region)
+        self.sk = Skills(wm)
         self.policy = policy
         self.n, self.m = n_keepers, n_takers
         self.region = region

@@ -22,15 +22,13 @@ HOLD_DANGER = 5.0      # opponents nearer the ball than this make HoldBall move 
 HOLD_SPOTS = 18        # candidate ball spots round the body
 HOLD_MAX_SPEED = 1.0   # a faster ball could not be stopped next cycle
 HOLD_MOVE_COST = 0.1   # metres of opponent distance traded per metre of ball movement
-HOLD_EDGE = 0.5        # HoldBall keeps the ball this far inside the region
 
 
 class Skills:
     """Skills of one player, sharing its world model and per-cycle caches."""
 
-    def __init__(self, wm: WorldModel, region: tuple[float, float] | None = None) -> None:
+    def __init__(self, wm: WorldModel) -> None:
         self.wm = wm
-        self.region = region  # (length, width) of the keepaway region: HoldBall keeps the ball in it
         self.p = wm.p
         self.table = DashTable(wm.p)
         self._path_time = -1
@@ -245,9 +243,6 @@ class Skills:
             spot = me + polar(radius, k * (360.0 / HOLD_SPOTS))
             v = spot - ball.pos
             if abs(v) > HOLD_MAX_SPEED or abs(v - ball.vel) > reach:
-                continue
-            if self.region is not None and (abs(spot.real) > self.region[0] / 2 - HOLD_EDGE
-                                            or abs(spot.imag) > self.region[1] / 2 - HOLD_EDGE):
                 continue
             s_ = score(spot)
             if s_ > best_s:
