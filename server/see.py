@@ -145,9 +145,9 @@ def _chg(ovx: float, ovy: float, dx: float, dy: float, d: float, noisy: float,
             if len(_DIST_CHG_TEXT) > _TEXT_CACHE_MAX:
                 _DIST_CHG_TEXT.clear()
             dist_text = _DIST_CHG_TEXT[key] = "%g" % (noisy * (k * 0.02))
-    else:
-        dist_text = "%g" % (noisy * _copysign(0.0, ratio))
-    return " " + dist_text + " " + dir_text
+    else:  # noisy * (+-0.0): noisy >= 0, so the sign is the ratio's
+        dist_text = "-0" if _copysign(1.0, ratio) < 0.0 else "0"
+    return f" {dist_text} {dir_text}"
 
 
 class _Observer:
