@@ -18,9 +18,21 @@ from .world import Player, World
 ILLEGAL = b"(error illegal_command_form)\0"
 NOT_NULL = b"(warning message_not_null_terminated)\0"
 DONE = b"(done)\0"
-_CACHE: dict[bytes, pc.ParsedCommands] = {}
-"""Parsed datagrams by content (agents repeat the same commands; parse results are immutable)."""
+_CACHE: dict[bytes, tuple[tuple, bool]] = {}
+"""Per datagram content: the (handler, command) pairs to run (commands with a handler and only
+finite numbers) and whether a syntax error follows them.  Agents repeat the same commands and
+parse results are immutable, so a repeated datagram is neither parsed nor checked again."""
 _CACHE_SIZE = 4096
+
+
+def _plan(data: bytes) -> tuple[tuple, bool]:
+    parsed = pc.parse_commands(data)
+    steps = []
+    for cmd in parsed.commands:
+        handler = _HANDLERS.get(type(cmd))
+        if handler is not None and pc.is_finite(cmd):
+            steps.append((handler, cmd))
+    return tuple(steps), parsed.error is not None
 
 
 def execute(world: World, p: Player, data: bytes) -> list[bytes]:
@@ -32,22 +44,20 @@ def execute(world: World, p: Player, data: bytes) -> list[bytes]:
     n = len(data)
     if (n == 0 or data[-1] != 0 or n >= 8192) and p.version >= 8.0:
         replies.append(NOT_NULL)
-    parsed = _CACHE.get(data)
-    if parsed is None:
-        parsed = pc.parse_commands(data)
+    plan = _CACHE.get(data)
+    if plan is None:
+        plan = _plan(data)
         if len(_CACHE) >= _CACHE_SIZE:
             _CACHE.clear()
-        _CACHE[data] = parsed
-    for cmd in parsed.commands:
+        _CACHE[data] = plan
+    steps, error = plan
+    for handler, cmd in steps:
         if not p.enabled:
             break
-        handler = _HANDLERS.get(type(cmd))
-        if handler is None or not pc.is_finite(cmd):
-            continue
         r = handler(world, p, cmd)
         if r is not None:
             replies.append(r)
-    if parsed.error is not None:
+    if error:
         replies.append(ILLEGAL)
     return replies
 
