@@ -241,8 +241,10 @@ def main() -> None:
           f"bytes/player/cycle + think)")
     print(f"  ratio:           {100.0 * s_med / f_med:8.1f} %  (target >= 50 %)")
     sc, fc = statistics.median(srv_cpu) * 1e6, statistics.median(flo_cpu) * 1e6
-    print(f"  CPU per cycle:   server {sc:.0f} us, floor {fc:.0f} us  (less sensitive to "
+    print(f"  CPU per cycle:   server {sc:.0f} us, floor {fc:.0f} us  (medians; less sensitive to "
           f"machine load than cycles/s)")
+    print(f"  best CPU/cycle:  server {min(srv_cpu) * 1e6:.0f} us, floor {min(flo_cpu) * 1e6:.0f} us"
+          f"  (the least disturbed round)")
     print(f"  server peak RSS: {rss / 1024:8.1f} MB  (target <= 80 MB)")
 
 
