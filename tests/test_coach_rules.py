@@ -7,10 +7,9 @@ import pytest
 
 from coach.rules import (KICKABLE_AREA, TURNOVER_TIME, EpisodeJudge, KwyLog, Region,
                          kwy_header, kwy_line, parse_kwy, start_layout)
+from tests.shared import CONFORMANCE
 
-CONF = Path(__file__).resolve().parents[2] / "shared" / "conformance"
-if not CONF.exists():
-    CONF = Path("/work/shared/conformance")
+CONF = CONFORMANCE
 
 R = Region(20, 20)
 FAR = (9.0, 9.0)

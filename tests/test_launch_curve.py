@@ -12,8 +12,9 @@ from launch import benchmarks
 from launch.__main__ import main
 from launch.curve import curve, read_curve_csv, write_curve_csv
 from launch.kwy import KwyLog, read_kwy
+from tests.shared import CONFORMANCE
 
-REAL_KWY = Path("/work/shared/conformance/keepaway_3v2_hand.kwy")
+REAL_KWY = CONFORMANCE / "keepaway_3v2_hand.kwy"
 HEADER = "# Keepers: 3\n# Takers:  2\n# Region:  20 x 20\n#\n"
 
 

@@ -10,8 +10,9 @@ from pathlib import Path
 from protocol.sexp import parse1
 from server.gamelog import Logs, read_rcg
 from tests.test_monitor_show import capture_world
+from tests.shared import CONFORMANCE
 
-CONF = Path("/work/shared/conformance")
+CONF = CONFORMANCE
 
 
 def _world(tmp_path, **over):

@@ -7,8 +7,9 @@ import pytest
 from protocol.params import PlayerParam, ServerParam, generate_player_types
 from server.monitor import Monitor, accept_monitor, is_dispinit
 from server.world import STATE_GOALIE, STATE_STAND, World
+from tests.shared import CONFORMANCE
 
-CONF = Path("/work/shared/conformance")
+CONF = CONFORMANCE
 
 
 def capture_world(**sp_over) -> World:

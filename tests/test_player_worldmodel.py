@@ -19,10 +19,9 @@ from player.geometry import norm_angle
 from player.params import Params
 from player.sense import parse_see, parse_sense_body
 from player.worldmodel import WorldModel
+from tests.shared import CONFORMANCE
 
-SCENE = Path(__file__).resolve().parents[2] / "shared" / "conformance" / "see_scene_v15.txt"
-if not SCENE.exists():
-    SCENE = Path("/work/shared/conformance/see_scene_v15.txt")
+SCENE = CONFORMANCE / "see_scene_v15.txt"
 
 _PLACE = re.compile(r"#\s+(\w+)\s+team (\w+)\s+unum (\d+)\s+version \d+\s+x (\S+)\s+y (\S+)\s+body (\S+)\s+neck (\S+)")
 _MSG = re.compile(r"[\d.]+ < \d+ (\w+): (.*)")

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 from typing import Iterator, NamedTuple
+from tests.shared import CONFORMANCE
 
-CONF = Path("/work/shared/conformance")
+CONF = CONFORMANCE
 
 
 class Line(NamedTuple):

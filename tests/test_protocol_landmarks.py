@@ -4,8 +4,9 @@ import re
 from pathlib import Path
 
 from protocol.landmarks import BY_NAME, FLAGS, GOALS, LINES
+from tests.shared import CONFORMANCE, SPEC as SPEC_DIR
 
-SPEC = Path("/work/shared/spec/rcssserver-protocol.md")
+SPEC = SPEC_DIR / "rcssserver-protocol.md"
 
 
 def test_flags_match_spec_table_in_order() -> None:
@@ -27,7 +28,7 @@ def test_lookup_lines_goals() -> None:
 
 def test_every_captured_flag_name_is_known() -> None:
     names = set()
-    for path in Path("/work/shared/conformance").glob("*.txt"):
+    for path in CONFORMANCE.glob("*.txt"):
         for line in path.read_text(encoding="latin-1").splitlines():
             if "(see " in line:
                 for m in re.finditer(r"\(\((f|g|l)( [a-z0-9 ]+)?\)", line):

@@ -9,8 +9,9 @@ from protocol.params import (
     ParamError, PlayerParam, PlayerType, ServerParam, apply_overrides, generate_player_types, read_conf,
 )
 from protocol.sexp import ProtocolError
+from tests.shared import CONFORMANCE
 
-CONF = Path("/work/shared/conformance")
+CONF = CONFORMANCE
 
 
 def server_lines(name: str) -> list[str]:

@@ -9,10 +9,9 @@ from protocol.params import PlayerParam, PlayerType, ServerParam
 from protocol.sexp import parse1
 from server.fullstate import fullstate_message
 from server.world import World
+from tests.shared import CONFORMANCE
 
-CAPTURE = Path(__file__).resolve().parents[2] / "shared" / "conformance" / "physics_norand_lowstamina_v15.txt"
-if not CAPTURE.exists():
-    CAPTURE = Path("/work/shared/conformance/physics_norand_lowstamina_v15.txt")
+CAPTURE = CONFORMANCE / "physics_norand_lowstamina_v15.txt"
 CLIENTS = {"L1": ("l", 1), "L2": ("l", 2)}
 
 

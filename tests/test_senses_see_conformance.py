@@ -20,10 +20,9 @@ from protocol.params import PlayerParam, PlayerType, ServerParam
 from server.see import see_message
 from server.see_timing import change_view
 from server.world import World
+from tests.shared import CONFORMANCE
 
-CAPTURE = Path(__file__).resolve().parents[2] / "shared" / "conformance" / "see_scene_v15.txt"
-if not CAPTURE.exists():  # the shared tree sits next to the repository
-    CAPTURE = Path("/work/shared/conformance/see_scene_v15.txt")
+CAPTURE = CONFORMANCE / "see_scene_v15.txt"
 
 # client: (side, unum, team, version, x, y, body, neck), from the capture's header
 PLACEMENT = {

@@ -22,10 +22,9 @@ from server import commands, physics, roster
 from server.trainer import Trainer
 from server.body import sense_body_message
 from server.world import World
+from tests.shared import CONFORMANCE
 
-CONF = Path(__file__).resolve().parents[2] / "shared" / "conformance"
-if not CONF.is_dir():
-    CONF = Path("/work/shared/conformance")
+CONF = CONFORMANCE
 FILES = ["physics_norand_v15.txt", "physics_norand_lowstamina_v15.txt"]
 LINE = re.compile(r"^(\d+\.\d+) ([<>#]) (\d+|-) ?(\w+)?: ?(.*)$")
 
