@@ -9,7 +9,9 @@
    process code talks to it.
 
 Server and floor are measured in alternating rounds (the machine is shared, so load drifts);
-prints the medians of cycles/s, their ratio (target >= 50%) and the server's peak RSS.
+prints the medians of cycles/s, their ratio (target >= 50%), the CPU per cycle of both, the
+server's peak RSS, and the CPU per cycle of the server's Python work alone (the same game
+stepped in this process without sockets).
 Run: ``.venv/bin/python bench/bench_server.py [--seconds S] [--rounds N]`` (< 60 s by default).
 """
 
@@ -133,6 +135,52 @@ def run_floor(port: int, patterns_file: str) -> None:
                 waiting.discard(index.get(addr, -1))
 
 
+# ------------------------------------------------------------------ the server's own work
+
+
+def python_work(cycles: int = 4000) -> float:
+    """CPU microseconds per cycle of the server's Python work alone: the same 3v2 synchronous
+    game stepped in this process, every datagram sent into a sink (no sockets, no event loop)."""
+    sys.path.insert(0, str(ROOT))
+    from protocol.params import PlayerParam, ServerParam
+    from server import roster
+    from server.app import Server
+    from server.network import Session
+
+    sp = ServerParam()
+    for k, v in dict(synch_mode=True, keepaway=True, keepaway_start=0, keepaway_logging=False,
+                     game_logging=False, text_logging=False, half_time=-1).items():
+        sp.set(k, v)
+    srv = Server(sp, PlayerParam(), seed=1)
+
+    class _Loop:  # the timers synch_cycle asks for are not needed here
+        def call_later(self, *_a): return None
+        def call_at(self, *_a): return None
+        def time(self): return 0.0
+
+    srv.loop = _Loop()
+    for i in range(N_PLAYERS):
+        p = roster.add_player(srv.world, "keepers" if i < 3 else "takers", 15.0, False)
+        s = Session("player", p, (HOST, 9), 15.0, srv._on_session, srv._on_session_error)
+        s.send = len
+        srv.player_sessions[p.index] = s
+    srv._rebuild_active()
+
+    def run(n: int) -> None:
+        for _ in range(n):
+            for s in srv.active:
+                s.pending = [b"(dash 50)\0", b"(done)\0"]
+            srv.synch_cycle()
+
+    run(300)
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.thread_time()
+        run(cycles // 3)
+        best = min(best, (time.thread_time() - t0) / (cycles // 3) * 1e6)
+    return best
+
+
 # ------------------------------------------------------------------ driver
 
 
@@ -246,6 +294,8 @@ def main() -> None:
     print(f"  best CPU/cycle:  server {min(srv_cpu) * 1e6:.0f} us, floor {min(flo_cpu) * 1e6:.0f} us"
           f"  (the least disturbed round)")
     print(f"  server peak RSS: {rss / 1024:8.1f} MB  (target <= 80 MB)")
+    print(f"  server Python work alone: {python_work():.0f} us CPU per cycle  (same game in "
+          f"process, no sockets; the rest of the server's CPU is uvloop and the kernel)")
 
 
 if __name__ == "__main__":
