@@ -12,6 +12,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -62,12 +63,21 @@ class ServerProcess:
                 buf += chunk
                 if b"ready" in buf:
                     self.lines = buf.decode().splitlines()
+                    self._drain()
                     return
             elif self.proc.poll() is not None:
                 break
         err = self.proc.stderr.read1(4096) if self.proc.poll() is not None else b""
         self.kill()
         raise RuntimeError(f"server not ready: {buf!r} {err!r}")
+
+    def _drain(self) -> None:
+        """Keep reading the server's pipes so that a chatty server never blocks on a full pipe."""
+        def pump(stream) -> None:
+            for line in iter(stream.readline, b""):
+                self.lines.append(line.decode("latin-1").rstrip("\n"))
+        for stream in (self.proc.stdout, self.proc.stderr):
+            threading.Thread(target=pump, args=(stream,), daemon=True).start()
 
     def kill(self) -> None:
         if self.proc.poll() is None:
