@@ -1,8 +1,9 @@
 """3v2 keepaway end to end on our server: the coach runs episodes, benchmark policies play them.
 
-Checks that episodes complete through the coach (the .kwy log fills with well-formed lines),
-that a pass-capable policy completes passes (episodes of some length), and that every player
-exits 0 on SIGTERM.
+Checks that episodes complete through the coach (the .kwy log fills with well-formed lines) in
+synchronous and in real-time mode, that the keepers keep the ball for a while (mean episode of
+at least 15 cycles in synchronous mode), and that every player exits 0 on SIGTERM.  The takers
+cover Hand-coded-T, All-to-ball and Random-T (BlockPass).
 """
 
 from __future__ import annotations
@@ -41,10 +42,14 @@ def _episodes(kwy: Path) -> list[list[str]]:
 
 
 @pytest.mark.timeout(150)
-@pytest.mark.parametrize("keeper_policy,taker_policy", [("handcoded", "handcoded"),
-                                                        ("random", "all-to-ball")])
-def test_3v2_episodes_through_coach(start_server, tmp_path, keeper_policy, taker_policy):
-    server = start_server("server::synch_mode=true", "server::coach=true")
+@pytest.mark.parametrize("keeper_policy,taker_policy,synch,n_episodes,min_mean", [
+    ("handcoded", "handcoded", "true", 8, 15),
+    ("random", "all-to-ball", "true", 8, 15),
+    ("random", "random", "false", 2, 0),  # real time: 100 ms cycles, so only a couple of episodes
+])
+def test_3v2_episodes_through_coach(start_server, tmp_path, keeper_policy, taker_policy, synch,
+                                    n_episodes, min_mean):
+    server = start_server(f"server::synch_mode={synch}", "server::coach=true")
     kwy = tmp_path / "k.kwy"
     procs: list[subprocess.Popen] = []
     try:
@@ -61,17 +66,17 @@ def test_3v2_episodes_through_coach(start_server, tmp_path, keeper_policy, taker
                        tmp_path / "coach.log")
         procs.append(coach)
         deadline = time.monotonic() + 100
-        while len(_episodes(kwy)) < 8 and time.monotonic() < deadline:
+        while len(_episodes(kwy)) < n_episodes and time.monotonic() < deadline:
             assert server.alive()
             assert all(p.poll() is None for p in procs), "a process died"
             time.sleep(0.5)
         eps = _episodes(kwy)
-        assert len(eps) >= 8, (tmp_path / "coach.log").read_text()[-2000:]
+        assert len(eps) >= n_episodes, (tmp_path / "coach.log").read_text()[-2000:]
         for e in eps:
             assert len(e) == 5 and e[4].strip() in ("o", "t")
             assert int(e[3]) == int(e[2]) - int(e[1]) > 0
         mean = sum(int(e[3]) for e in eps) / len(eps)
-        assert mean >= 15, f"episodes too short ({mean:.1f} cycles): the keepers do not keep the ball"
+        assert mean >= min_mean, f"episodes too short ({mean:.1f} cycles): the keepers do not keep the ball"
         for p in procs[:5]:
             os.killpg(p.pid, signal.SIGTERM)
         for i, p in enumerate(procs[:5]):
