@@ -10,6 +10,8 @@ DURATION ?= 1800
 .PHONY: install test run-3v2 bench soak clean
 
 $(STAMP): pyproject.toml
+	@$(PY) -c 'import sys; sys.exit(sys.version_info < (3, 11))' || \
+	  { echo "keepaway needs Python 3.11 or newer; '$(PY)' is $$($(PY) -V 2>&1). Use make PY=python3.11 ..."; exit 1; }
 	$(PY) -m venv $(VENV)
 	$(VPY) -m pip install -q --upgrade pip
 	$(VPY) -m pip install -q -e '.[dev,plot]'
