@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from player.confidence import RULES
+from player.skills import HOLD_MODES
 
 
 def base_parser(prog: str, team: str, description: str) -> argparse.ArgumentParser:
@@ -17,7 +18,13 @@ def base_parser(prog: str, team: str, description: str) -> argparse.ArgumentPars
                     help="side of the square keepaway region in metres (default 20)")
     ap.add_argument("--team", default=team, help=f"team name (default {team})")
     ap.add_argument("--seed", type=int, default=None, help="random seed of the policy")
-    ap.add_argument("--version", type=float, default=19.0, help="protocol version (default 19)")
+    ap.add_argument("--version", type=float, default=15.0,
+                    help="protocol version (default 15: before v18 the normal view is the paper's "
+                         "90 degrees every 150 ms; v18+ gets rcssserver's synchronous see, 120 "
+                         "degrees every 2 cycles)")
+    ap.add_argument("--hold", choices=HOLD_MODES, default="code",
+                    help="HoldBall: code = the original holdBall (keepaway-players.md 6.1, "
+                         "default); ring = the best of 18 spots round the body")
     ap.add_argument("--confidence", choices=sorted(RULES), default="paper",
                     help="object confidence rule: paper (x0.99/cycle, reliable >= 0.5) or code "
                          "(1-age/100, players >= 0.88, ball >= 0.90)")

@@ -29,6 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     policy = make_keeper_policy(args.policy, args)
     wm = make_world(args.team, args.keepers, args.takers, RULES[args.confidence])
     agent = KeeperAgent(wm, policy, args.keepers, args.takers, (args.field, args.field))
+    agent.sk.hold_mode = args.hold
     client = Client(args.host, args.port, args.team, args.version, wm, agent,
                     rt_wait=args.rt_wait, give_up=args.give_up, trace=args.trace,
                     record=args.record)

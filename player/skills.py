@@ -13,12 +13,17 @@ from player.geometry import angle_of, in_cone, norm_angle, polar
 from player.physics import (DashTable, ball_path, cycles_to_point, dash_power_to, first_intercept,
                             kick_rate, turn_moment)
 from player.worldmodel import Mobile, WorldModel
+from protocol.landmarks import PITCH_LENGTH, PITCH_WIDTH
 
 INTERCEPT_HORIZON = 30
 PASS_END_SPEED = 1.2
 CONE_RATIO = 0.3
 HOLD_STEP = 60.0
 HOLD_DANGER = 5.0      # opponents nearer the ball than this make HoldBall move it
+HOLD_OFF_LINE = 45.0   # holdBall: degrees off the line away from the nearest opponent
+HOLD_AT_SPOT = 0.3     # holdBall: a ball this near its spot lets the keeper turn instead
+HOLD_TURN_KEEP = 0.85  # holdBall: ... if it then stays within this share of the kickable distance
+HOLD_MODES = ("code", "ring")
 HOLD_SPOTS = 18        # candidate ball spots round the body
 HOLD_MAX_SPEED = 1.0   # a faster ball could not be stopped next cycle
 HOLD_MOVE_COST = 0.1   # metres of opponent distance traded per metre of ball movement
@@ -35,6 +40,7 @@ class Skills:
         self._path: list[complex] = []
         self.search_sign = 1.0
         self.last_search = -100
+        self.hold_mode = "code"
 
     # ------------------------------------------------------------------ predictions
     def ball_path(self) -> list[complex]:
@@ -181,11 +187,13 @@ class Skills:
         target = me + rel * (min(0.7 * p.kickable_area, abs(rel) - 0.1) / abs(rel))
         self._kick_vel(act, (target - wm.ball.pos) - wm.ball.vel, rate)
 
-    def kick_close_to_body(self, act: Actions, rel_angle: float, ratio: float) -> None:
+    def kick_close_to_body(self, act: Actions, rel_angle: float, ratio: float,
+                           max_step: float = HOLD_STEP) -> None:
         """Move the ball towards ``rel_angle`` (body-relative) close to my body.
 
-        The ball travels round the body at most HOLD_STEP degrees per kick: a kick straight
-        across would leave it too fast to stop on the other side.
+        The ball travels round the body at most ``max_step`` degrees per kick: a kick straight
+        across would leave it too fast to stop on the other side (180 = no limit, as the
+        original kickBallCloseToBody).  A spot off the pitch is pulled 0.2 m inside it.
         """
         wm = self.wm
         p = self.p
@@ -194,11 +202,18 @@ class Skills:
         want = wm.body + rel_angle
         cur = angle_of(wm.ball.pos - me)
         diff = norm_angle(want - cur)
-        if diff > HOLD_STEP:
-            want = cur + HOLD_STEP
-        elif diff < -HOLD_STEP:
-            want = cur - HOLD_STEP
+        if diff > max_step:
+            want = cur + max_step
+        elif diff < -max_step:
+            want = cur - max_step
         target = me + polar(dist, want)
+        if abs(target.imag) > PITCH_WIDTH / 2 or abs(target.real) > PITCH_LENGTH / 2:
+            u = polar(1.0, want)
+            if abs(target.imag) > PITCH_WIDTH / 2:
+                reach = (math.copysign(PITCH_WIDTH / 2, target.imag) - me.imag) / u.imag
+            else:
+                reach = (math.copysign(PITCH_LENGTH / 2, target.real) - me.real) / u.real
+            target = me + u * (reach - 0.2)
         delta = (target - wm.ball.pos) - wm.ball.vel
         rate = self._rate()
         if rate <= 0.0:
@@ -209,7 +224,50 @@ class Skills:
         self._kick_vel(act, delta, rate)
 
     def hold_ball(self, act: Actions, ratio: float = 0.7) -> None:
-        """HoldBall: stay put and keep the ball where it is farthest from the opponents.
+        """HoldBall by ``hold_mode``: "code" (default) or "ring"."""
+        if self.hold_mode == "ring":
+            self.hold_ball_ring(act, ratio)
+        else:
+            self.hold_ball_code(act, ratio)
+
+    def hold_angle(self) -> float:
+        """holdBall's ball direction relative to my body (keepaway-players.md 6.1).
+
+        With the opponent nearest the ball within HOLD_DANGER metres: 45 degrees off the line
+        from it through me, on the side away from where its body points; else straight ahead.
+        """
+        wm = self.wm
+        ball = wm.ball.pos
+        opp = min(wm.usable_opps(), key=lambda o: abs(o.pos - ball), default=None)
+        if opp is None or abs(opp.pos - ball) >= HOLD_DANGER:
+            return 0.0
+        away = angle_of(wm.pos - opp.pos)
+        facing = away if opp.body is None else opp.body  # unknown body: taken as facing me
+        side = -1.0 if norm_angle(facing - away) > 0.0 else 1.0  # -sign(), sign(0) = -1
+        return norm_angle(away + side * HOLD_OFF_LINE - wm.body)
+
+    def hold_ball_code(self, act: Actions, ratio: float = 0.7) -> None:
+        """HoldBall as the original holdBall(ratio) (keepaway-players.md 6.1).
+
+        If the ball already lies near its spot, turn towards the opponent goal when the ball
+        stays kickable through the turn; otherwise kick it to the spot (kickBallCloseToBody,
+        no step limit).  The spot test reads the body-relative angle as a global one and uses
+        ``ratio`` as a distance, as the original code does.
+        """
+        wm = self.wm
+        p = self.p
+        ang = self.hold_angle()
+        if abs(wm.ball.pos - (wm.pos + polar(ratio, ang))) < HOLD_AT_SPOT:
+            goal = complex(PITCH_LENGTH / 2 if wm.side == "l" else -PITCH_LENGTH / 2, 0.0)
+            me = wm.next_pos()
+            ball_next = wm.ball.pos + wm.ball.vel
+            if abs(me - ball_next) < HOLD_TURN_KEEP * p.kickable_area:
+                self.turn_to_angle(act, angle_of(goal - me))
+                return
+        self.kick_close_to_body(act, ang, ratio, 180.0)
+
+    def hold_ball_ring(self, act: Actions, ratio: float = 0.7) -> None:
+        """HoldBall (option ``--hold ring``): keep the ball where it is farthest from the opponents.
 
         Candidate spots lie on a ring round my next position (at the kick_close_to_body
         distance); each is scored by its distance to the nearest opponent's next position, less

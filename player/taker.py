@@ -17,9 +17,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     wm = make_world(args.team, args.takers, args.keepers, RULES[args.confidence])
     agent = TakerAgent(wm, args.policy, args.seed)
+    agent.sk.hold_mode = args.hold
     return Client(args.host, args.port, args.team, args.version, wm, agent,
                   rt_wait=args.rt_wait, give_up=args.give_up, trace=args.trace,
-                    record=args.record).run()
+                  record=args.record).run()
 
 
 if __name__ == "__main__":

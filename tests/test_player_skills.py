@@ -88,23 +88,73 @@ def test_pass_reaches_receiver(ball_rel, target):
     assert 0.6 < speed_there / wm.p.ball_decay < 2.0  # about the 1.2 m/cycle end speed
 
 
-def test_hold_ball_keeps_the_ball_still_without_opponents():
-    wm = _world(0.8 + 0.1j)
+def _taker(wm: WorldModel, pos: complex, body: float) -> None:
+    t = wm.opps[1]
+    t.pos, t.vel, t.seen, t.body, t.body_seen = pos, 0j, 100, body, 100
+
+
+@pytest.mark.parametrize("body", [0.0, 30.0, -100.0])
+@pytest.mark.parametrize("taker_body, off_line", [(200.0, -45.0), (160.0, 45.0)])
+def test_hold_ball_code_puts_the_ball_45_degrees_off_the_line_from_the_taker(body, taker_body, off_line):
+    """6.1: ball at 0.875 m from me, 45 degrees off the taker->me line, away from its body's turn."""
+    wm = _world(polar(0.8, body), body)
+    _taker(wm, 3.0 + 0j, taker_body)   # me -> away from the taker = 180 degrees
+    sk = Skills(wm)
+    assert sk.hold_angle() == pytest.approx(math.remainder(180.0 + off_line - body, 360.0))
+    act = Actions()
+    sk.hold_ball(act)
+    assert act.kick is not None
+    _apply_kick(wm, act)
+    p = wm.p
+    spot = polar(p.player_size + p.ball_size + 0.7 * p.kickable_margin, 180.0 + off_line)
+    assert abs(wm.ball.pos - spot) < 0.02
+
+
+def test_hold_ball_code_far_taker_means_straight_ahead():
+    wm = _world(0.3 + 0.6j, 90.0)
+    _taker(wm, 0.3 + 6.0j, -90.0)      # 5.4 m from the ball: not a threat
+    sk = Skills(wm)
+    assert sk.hold_angle() == 0.0
+    act = Actions()
+    sk.hold_ball(act)
+    _apply_kick(wm, act)
+    assert abs(wm.ball.pos - polar(0.875, 90.0)) < 0.02
+
+
+def test_hold_ball_code_turns_to_the_goal_when_the_ball_is_at_its_spot():
+    # The spot test reads the relative angle (0 here) as global: a ball at (0.7, 0) is "there".
+    wm = _world(0.72 + 0.05j, 90.0)
     act = Actions()
     Skills(wm).hold_ball(act)
+    assert act.kick is None and act.turn < 0.0      # towards (52.5, 0), to my right
+    wm = _world(0.0 + 0.875j, 90.0)                 # in front of the body: not "there"
+    act = Actions()
+    Skills(wm).hold_ball(act)
+    assert act.kick is not None
+
+
+def test_hold_ball_ring_keeps_the_ball_still_without_opponents():
+    wm = _world(0.8 + 0.1j)
+    act = Actions()
+    sk = Skills(wm)
+    sk.hold_mode = "ring"
+    sk.hold_ball(act)
     assert act.kick is None  # a settled ball with nobody near is left alone
 
 
 def test_hold_ball_moves_the_ball_away_from_a_close_taker():
-    wm = _world(0.8 + 0j)
-    t = wm.opps[1]
-    t.pos, t.vel, t.seen = 2.0 + 0j, -0.5 + 0j, 100
-    act = Actions()
-    Skills(wm).hold_ball(act)
-    assert act.kick is not None
-    _apply_kick(wm, act)
-    assert abs(wm.ball.pos - wm.pos) < wm.p.kickable_area
-    assert abs(wm.ball.pos - (t.pos + t.vel)) > abs(0.8 - (t.pos + t.vel)) + 0.3
+    for mode in ("code", "ring"):
+        wm = _world(0.8 + 0j)
+        t = wm.opps[1]
+        t.pos, t.vel, t.seen = 2.0 + 0j, -0.5 + 0j, 100
+        act = Actions()
+        sk = Skills(wm)
+        sk.hold_mode = mode
+        sk.hold_ball(act)
+        assert act.kick is not None
+        _apply_kick(wm, act)
+        assert abs(wm.ball.pos - wm.pos) < wm.p.kickable_area
+        assert abs(wm.ball.pos - (t.pos + t.vel)) > abs(0.8 - (t.pos + t.vel)) + 0.3
 
 
 def _spawn(args: list[str], log: Path) -> subprocess.Popen:
