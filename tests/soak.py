@@ -102,6 +102,38 @@ def alive(pid: int) -> bool:
         return False
 
 
+_IN_CREATE = 0x100
+
+
+def inotify_created(directory: Path, suffix: str, timeout: float):
+    """Names of files created in ``directory`` ending in ``suffix``, as they appear (Linux
+    inotify through ctypes: a save lasts milliseconds, too short to catch by polling)."""
+    import ctypes
+    import select
+    import struct
+    libc = ctypes.CDLL(None, use_errno=True)
+    fd = libc.inotify_init1(os.O_NONBLOCK)
+    if fd < 0:
+        return
+    try:
+        if libc.inotify_add_watch(fd, str(directory).encode(), _IN_CREATE) < 0:
+            return
+        deadline = time.monotonic() + timeout
+        while (left := deadline - time.monotonic()) > 0:
+            if not select.select([fd], [], [], left)[0]:
+                continue
+            buf = os.read(fd, 65536)
+            i = 0
+            while i + 16 <= len(buf):
+                _wd, _mask, _cookie, n = struct.unpack_from("iIII", buf, i)
+                name = buf[i + 16:i + 16 + n].rstrip(b"\0").decode(errors="replace")
+                i += 16 + n
+                if name.endswith(suffix):
+                    yield name
+    finally:
+        os.close(fd)
+
+
 # --------------------------------------------------------------------------- hostile input
 def conformance_messages() -> tuple[list[bytes], list[bytes]]:
     """(client->server, server->client) messages from the real rcssserver captures."""
@@ -440,24 +472,22 @@ class Soak:
                             "episodes_before": self.kwy.episodes})
 
     def kill_during_save(self, timeout: float) -> None:
-        """Poll the weights directory for a save's temporary file; kill its writer then."""
+        """Wait (inotify) for a save's temporary file to appear; kill its writer right then."""
         wdir = self.dir / "weights"
-        deadline = time.monotonic() + timeout
-        before = {f.name: f.stat().st_size for f in wdir.glob("keeper-*.w")}
-        while time.monotonic() < deadline:
-            for f in wdir.glob("keeper-*.w.*.tmp"):
-                name = f.name.split(".w.")[0]
-                pid = self.children().get(name)
-                if pid:
-                    os.kill(pid, signal.SIGKILL)
-                    self.faults.append({"fault": "kill -9 during weights save", "target": name,
-                                        "pid": pid, "injected": True, "caught_tmp": f.name,
-                                        "t": round(time.monotonic() - self.t0, 1),
-                                        "episodes_before": self.kwy.episodes, "restarted": None,
-                                        "episodes_went_on": None, "previous_file_loads": None,
-                                        "had_previous": name + ".w" in before})
-                    return
-            time.sleep(0.001)
+        before = {f.name for f in wdir.glob("keeper-*.w")}
+        for name in inotify_created(wdir, ".tmp", timeout):
+            keeper = name.split(".w.")[0]
+            pid = self.children().get(keeper)
+            if pid:
+                os.kill(pid, signal.SIGKILL)
+                self.faults.append({"fault": "kill -9 during weights save", "target": keeper,
+                                    "pid": pid, "injected": True, "caught_tmp": name,
+                                    "tmp_still_there": (wdir / name).exists(),
+                                    "t": round(time.monotonic() - self.t0, 1),
+                                    "episodes_before": self.kwy.episodes, "restarted": None,
+                                    "episodes_went_on": None, "previous_file_loads": None,
+                                    "had_previous": keeper + ".w" in before})
+                return
         self.faults.append({"fault": "kill -9 during weights save", "injected": False,
                             "note": f"no save seen within {timeout:.0f} s"})
 
