@@ -44,6 +44,8 @@ def test_rcg_written_and_read_back(tmp_path):
     assert [s[1] for s in shows] == [0, 1, 2, 3, 4]
     assert shows[3][2] == [["b"], 1.5, 0, 0, 0]
     assert len(shows[0]) == 2 + 1 + 22
+    unconnected = shows[0][2 + 1 + 1]  # (l 2): rcssserver's initial body, not zeros
+    assert unconnected[0] == ["l", 2] and ["s", 8000, 1, 1, 130600] in unconnected
     assert "(result " in lines["msg"] and "Keepers_0-vs-Takers_0" in lines["msg"]
 
 
