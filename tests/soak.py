@@ -538,8 +538,8 @@ class Soak:
                 (0.30, lambda: self.kill("taker-1", "kill -9 taker")),
                 (0.45, lambda: self.kill("coach", "kill -9 coach")),
                 (0.55, lambda: self.sigstop("taker-2")),
-                (0.62, lambda: self.registered.append(registered_hostile("127.0.0.1", self.port, a.seed))),
-                (0.70, lambda: self.kill_during_save(min(60.0, 0.2 * span))),
+                (0.62, lambda: self.kill_during_save(min(60.0, 0.2 * span))),
+                (0.85, lambda: self.registered.append(registered_hostile("127.0.0.1", self.port, a.seed))),
             )] if not a.no_faults else []
             hostile_started = False
             next_sample = next_weights = 0.0
