@@ -1,6 +1,8 @@
 """``python -m server [server::NAME=VALUE | player::NAME=VALUE ...] [--host H] [--seed S]``
 
-Prints the seed as rcssserver does, then one line containing ``ready`` and the three ports once
+Besides rcssserver's parameters, ``server::max_clients_per_address``,
+``server::max_datagrams_per_cycle`` and ``server::max_datagrams_per_second`` set our own
+limits (server.limits).  Prints the seed as rcssserver does, then one line containing ``ready`` and the three ports once
 they are bound.  SIGTERM / SIGINT end it cleanly (logs completed and renamed).
 """
 
@@ -14,6 +16,8 @@ import sys
 
 from protocol.params import ParamError, apply_overrides
 
+from .limits import split_overrides
+
 
 def _args(argv: list[str] | None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(
@@ -21,7 +25,10 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
         description="A Python rcssserver 19 for keepaway: rcssserver's UDP protocol, parameters "
                     "and physics.")
     ap.add_argument("params", nargs="*", metavar="module::NAME=VALUE",
-                    help="rcssserver-style parameter overrides, e.g. server::synch_mode=true")
+                    help="rcssserver-style parameter overrides, e.g. server::synch_mode=true; "
+                         "also our limits server::max_clients_per_address=N (default 32), "
+                         "server::max_datagrams_per_cycle=N (64), "
+                         "server::max_datagrams_per_second=N (1000); 0 = unlimited")
     ap.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
     ap.add_argument("--seed", type=int, default=None, help="random seed (default: a fresh one)")
     ap.add_argument("--max-missed", type=int, default=20, metavar="N",
@@ -33,7 +40,8 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     a = _args(argv)
     try:
-        sp, pp = apply_overrides(a.params)
+        params, limits = split_overrides(a.params)
+        sp, pp = apply_overrides(params)
     except ParamError as e:
         print(f"server: {e}", file=sys.stderr)
         return 2
@@ -48,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     from .gamelog import Logs
 
     async def run() -> None:
-        server = Server(sp, pp, seed, a.host, a.max_missed)
+        server = Server(sp, pp, seed, a.host, a.max_missed, limits=limits)
         server.logs = Logs(server.world)
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGTERM, signal.SIGINT):

@@ -26,6 +26,7 @@ from protocol.params import MONITOR_VERSION, PlayerParam, ServerParam, generate_
 from . import commands, hear, monitor, physics, roster, see, see_timing, trainer
 from .fullstate import fullstate_message
 from .body import sense_body_message
+from .limits import REFUSED, LimitParams, Limits
 from .network import Endpoint, Session, clip, open_session_socket, open_wellknown
 from .referees import standard_referees
 from .world import World
@@ -52,10 +53,12 @@ class Server:
     """The running server: world, sessions and the per-cycle sequence."""
 
     def __init__(self, sp: ServerParam, pp: PlayerParam, seed: int, host: str = "127.0.0.1",
-                 max_missed: int = 20, logs: Any = None) -> None:
+                 max_missed: int = 20, logs: Any = None,
+                 limits: LimitParams | None = None) -> None:
         self.sp = sp
         self.host = host
         self.max_missed = max_missed
+        self.limits = Limits(limits if limits is not None else LimitParams())
         hetero_seed = pp.random_seed if pp.random_seed >= 0 else seed
         types = generate_player_types(sp, pp, hetero_seed)
         self.world = World(sp, pp, types, seed)
@@ -127,7 +130,8 @@ class Server:
     # ------------------------------------------------------------------ well-known ports
 
     def _new_session(self, kind: str, obj: Any, addr, version: float) -> Session:
-        s = Session(kind, obj, addr, version, self._on_session, self._on_session_error)
+        s = Session(kind, obj, addr, version, self._on_session, self._on_session_error,
+                    self.limits.initial)
         open_session_socket(self.loop, self.host, s)
         self.by_addr[(self._port_key(kind), addr)] = s
         return s
@@ -136,10 +140,20 @@ class Server:
     def _port_key(kind: str) -> int:
         return 0 if kind in ("player", "monitor") else 1 if kind == "trainer" else 2
 
+    def _may_open(self, ep: Endpoint | None, addr) -> bool:
+        """The per-address session limit; a refused client gets REFUSED from ``ep``."""
+        if self.limits.may_open(addr[0], self.by_addr.values()):
+            return True
+        self._send_wellknown(ep, [REFUSED], addr)
+        return False
+
     def _undedicated(self, s: Session, data: bytes) -> None:
-        """A known client writing to the well-known port (spec 1.1)."""
+        """A known client writing to the well-known port (spec 1.1), within its budget."""
         dedicated = s.version >= 8.0 if s.kind != "monitor" else s.version >= 2
         if dedicated:
+            s.count += 1
+            if s.count > s.allow and not self._admit(s, data):
+                return
             s.send(ONLY_INIT)
         else:
             self._on_session(s, data)
@@ -149,6 +163,8 @@ class Server:
             s = self.by_addr.get((0, addr))
             if s is not None:
                 self._undedicated(s, data)
+                return
+            if not self.limits.admit_stranger(addr):
                 return
             data = clip(data)
             text = data.split(b"\0", 1)[0].decode("latin-1")
@@ -160,6 +176,8 @@ class Server:
                 if mon is None:
                     self._send_wellknown(self._player_ep, replies, addr)
                     return
+                if not self._may_open(self._player_ep, addr):
+                    return
                 s = self._new_session("monitor", mon, addr, float(mon.version))
                 self.monitors.append(s)
                 for r in replies:
@@ -167,11 +185,15 @@ class Server:
                 return
             if text.startswith("(init "):
                 team, version, goalie = roster.parse_init(text)
+                if not self._may_open(self._player_ep, addr):
+                    return
                 p = roster.add_player(world, team, version, goalie)
                 head = f"(init {p.side} {p.unum} {world.play_mode})\0".encode()
                 tail = [b"(ok synch_see)\0"] if p.version >= 18 else []
             elif text.startswith("(reconnect "):
                 team, unum = roster.parse_reconnect(text)
+                if not self._may_open(self._player_ep, addr):
+                    return
                 p = roster.reconnect_player(world, team, unum)
                 old = self.player_sessions[p.index]
                 if old is not None:
@@ -221,9 +243,13 @@ class Server:
             if s is not None:
                 self._undedicated(s, data)
                 return
+            if not self.limits.admit_stranger(addr):
+                return
             t, replies = trainer.accept_trainer(self.world, clip(data), self.trainer is not None)
             if t is None:
                 self._send_wellknown(self._trainer_ep, replies, addr)
+                return
+            if not self._may_open(self._trainer_ep, addr):
                 return
             s = self._new_session("trainer", t, addr, t.version)
             self.trainer = s
@@ -238,10 +264,14 @@ class Server:
             if s is not None:
                 self._undedicated(s, data)
                 return
+            if not self.limits.admit_stranger(addr):
+                return
             c, replies = trainer.accept_online_coach(self.world, clip(data),
                                                      [x.obj for x in self.coaches])
             if c is None:
                 self._send_wellknown(self._coach_ep, replies, addr)
+                return
+            if not self._may_open(self._coach_ep, addr):
                 return
             s = self._new_session("coach", c, addr, c.version)
             self.coaches.append(s)
@@ -253,8 +283,11 @@ class Server:
     # ------------------------------------------------------------------ session sockets
 
     def _on_session(self, s: Session, data: bytes) -> None:
-        """A datagram on a session's own socket."""
+        """A datagram on a session's own socket, within its budget."""
         if s.closed:
+            return
+        s.count += 1
+        if s.count > s.allow and not self._admit(s, data):
             return
         if self.synch and s.kind != "monitor":
             if len(data) > 8192:
@@ -266,6 +299,16 @@ class Server:
             return
         self._execute(s, data)
         self._flush_referee()
+
+    def _admit(self, s: Session, data: bytes) -> bool:
+        """A session over its per-cycle budget (server.limits): False drops the datagram, but
+        a dropped ``(done)`` still ends the client's think phase, so that a flooding client
+        cannot stall a synchronous game."""
+        if self.limits.admit(s):
+            return True
+        if self.synch and s.kind != "monitor" and b"(done" in data:
+            self._mark_done(s)
+        return False
 
     def _execute(self, s: Session, data: bytes) -> None:
         """Run one datagram of a session now; errors become log lines, never exceptions."""
@@ -399,6 +442,7 @@ class Server:
         world = self.world
         physics.step(world)
         self.steps += 1
+        self.limits.new_cycle(self.by_addr.values())
         self.done.clear()
         for s in self._coach_sessions():
             s.obj.done = False

@@ -60,22 +60,33 @@ class Session(asyncio.DatagramProtocol):
     Monitor / Trainer / OnlineCoach object; ``addr`` the client's address; ``pending`` holds
     datagrams buffered for the next step in synchronous mode.  ``send(data)`` is the socket's
     own ``sendto`` once it is open (replies queued before that are flushed in order).
+    ``count`` / ``allow`` / ``flooding`` / ``last_drop`` / ``dropped``: its datagram budget
+    (server.limits).
     """
 
     def __init__(self, kind: str, obj: Any, addr, version: float,
                  on_datagram: Callable[["Session", bytes], None],
-                 on_error: Callable[["Session", Exception], None]) -> None:
+                 on_error: Callable[["Session", Exception], None], allow: int) -> None:
         self.kind = kind
         self.obj = obj
         self.addr = addr
         self.version = version
         self.pending: list[bytes] = []
+        self.count = 0
+        self.allow = allow
+        self.flooding = False
+        self.last_drop = 0.0
+        self.dropped = 0
         self.closed = False
         self.transport: asyncio.DatagramTransport | None = None
         self._queue: list[bytes] = []
         self.send: Callable[[bytes], None] = self._queue.append
         self._on_datagram = on_datagram
         self._on_error = on_error
+
+    def label(self) -> str:
+        """How log lines name it: ``player TEAM UNUM``, ``trainer``, ``coach``, ``monitor``."""
+        return f"player {self.obj.team} {self.obj.unum}" if self.kind == "player" else self.kind
 
     def connection_made(self, transport) -> None:  # type: ignore[override]
         self.transport = transport
