@@ -23,6 +23,9 @@ _CACHE: dict[bytes, tuple[tuple, bool]] = {}
 finite numbers) and whether a syntax error follows them.  Agents repeat the same commands and
 parse results are immutable, so a repeated datagram is neither parsed nor checked again."""
 _CACHE_SIZE = 4096
+_CACHE_MAX_LEN = 256
+"""Only short datagrams are memoised (agents' commands are far shorter): junk of up to 8 KB must
+not be able to hold megabytes in the cache."""
 
 
 def _plan(data: bytes) -> tuple[tuple, bool]:
@@ -47,9 +50,10 @@ def execute(world: World, p: Player, data: bytes) -> list[bytes]:
     plan = _CACHE.get(data)
     if plan is None:
         plan = _plan(data)
-        if len(_CACHE) >= _CACHE_SIZE:
-            _CACHE.clear()
-        _CACHE[data] = plan
+        if n <= _CACHE_MAX_LEN:
+            if len(_CACHE) >= _CACHE_SIZE:
+                _CACHE.clear()
+            _CACHE[data] = plan
     steps, error = plan
     for handler, cmd in steps:
         if not p.enabled:

@@ -146,3 +146,15 @@ def test_bad_datagrams_never_raise():
         replies = commands.execute(w, p, junk)
         assert all(r.endswith(b"\0") for r in replies)
     assert p.enabled
+
+
+def test_long_junk_is_not_memoised():
+    """Hostile 8 KB datagrams must not pile up in the command cache (soak memory check)."""
+    w = _world()
+    p = roster.add_player(w, "A", 15.0, False)
+    commands._CACHE.clear()
+    for i in range(50):
+        commands.execute(w, p, b"(dash %d)" % i + b" " * 4000 + b"\0")
+    assert not any(len(k) > commands._CACHE_MAX_LEN for k in commands._CACHE)
+    commands.execute(w, p, b"(turn 10)\0")
+    assert b"(turn 10)\0" in commands._CACHE
