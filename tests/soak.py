@@ -34,8 +34,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-CONFORMANCE = Path(os.environ.get("KEEPAWAY_CONFORMANCE", "/work/shared/conformance"))
 sys.path.insert(0, str(ROOT))
+
+from tests.shared import CONFORMANCE  # noqa: E402
 
 from launch.kwy import KwyLog, read_kwy  # noqa: E402
 from launch.ports import free_base_port  # noqa: E402
