@@ -12,8 +12,9 @@ import math
 import tomllib
 from pathlib import Path
 
-BENCH_POLICIES = ("random", "hold", "handcoded")
-LABELS = {"random": "Random", "hold": "Always Hold", "handcoded": "Hand-coded"}
+BENCH_POLICIES = ("random", "hold", "handcoded", "handcoded-untuned")
+LABELS = {"random": "Random", "hold": "Always Hold", "handcoded": "Hand-coded",
+          "handcoded-untuned": "Hand-coded (untuned)"}
 
 
 def bench_key(keepers: int, takers: int, field: float, taker_policy: str, synch: bool) -> str:

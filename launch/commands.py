@@ -58,7 +58,8 @@ def keeper_argv(args: argparse.Namespace, run_dir: Path, unum: int) -> list[str]
             "--policy", args.keeper_policy, "--seed", str(args.seed + 100 + unum)]
     if args.keeper_policy == "learned":
         argv += ["--weights", str(weights_path(run_dir, unum)),
-                 "--learn" if args.learn else "--no-learn", "--learner", args.learner]
+                 "--learn" if args.learn and unum not in args.freeze_keepers else "--no-learn",
+                 "--learner", args.learner]
     return argv + list(args.keeper_arg)
 
 

@@ -13,7 +13,8 @@ import secrets
 from pathlib import Path
 from typing import Any
 
-KEEPER_POLICIES = ("learned", "handcoded", "hold", "random")
+KEEPER_POLICIES = ("learned", "handcoded", "handcoded-untuned", "hold", "random")
+"""The keeper's built-in policies (player/policies/factory.py); ``module:Class`` is passed through."""
 TAKER_POLICIES = ("handcoded", "all-to-ball", "random")
 
 LAUNCHER_SERVER_PARAMS = {
@@ -27,6 +28,25 @@ LAUNCHER_SERVER_PARAMS = {
 (keepaway-players.md 12.1)."""
 
 
+def keeper_policy(name: str) -> str:
+    """A built-in keeper policy name or a user's ``module:Class``."""
+    if name in KEEPER_POLICIES or (":" in name and all(name.split(":", 1))):
+        return name
+    raise argparse.ArgumentTypeError(
+        f"unknown keeper policy {name!r}: choose {', '.join(KEEPER_POLICIES)} or module:Class")
+
+
+def keeper_list(text: str) -> tuple[int, ...]:
+    """``1,3`` -> (1, 3)."""
+    try:
+        out = tuple(sorted({int(t) for t in text.split(",") if t.strip()}))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected keeper numbers like 1,3, got {text!r}") from None
+    if any(i < 1 for i in out):
+        raise argparse.ArgumentTypeError("keeper numbers start at 1")
+    return out
+
+
 def add_run_arguments(p: argparse.ArgumentParser) -> None:
     """The options of one run."""
     g = p.add_argument_group("experiment")
@@ -34,11 +54,15 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--takers", type=int, default=2, help="number of takers (default 2)")
     g.add_argument("--field", type=float, default=20.0,
                    help="side of the square keepaway region in metres (default 20)")
-    g.add_argument("--keeper-policy", choices=KEEPER_POLICIES, default="learned")
+    g.add_argument("--keeper-policy", type=keeper_policy, default="learned",
+                   help=f"{', '.join(KEEPER_POLICIES)} or module:Class (default learned)")
     g.add_argument("--taker-policy", choices=TAKER_POLICIES, default="handcoded")
     g.add_argument("--learner", choices=("sarsa", "qlearning"), default="sarsa")
     g.add_argument("--no-learn", dest="learn", action="store_false",
                    help="evaluate: keepers do not update their weights")
+    g.add_argument("--freeze-keepers", type=keeper_list, default=(), metavar="I,J",
+                   help="these keepers (1..n, in start order) play their loaded weights without "
+                        "learning while the others learn (paper section 5.3.7)")
     g.add_argument("--load-weights", metavar="DIR", type=Path,
                    help="start from DIR/keeper-<i>.w (copied into the run directory)")
     b = g.add_mutually_exclusive_group()
@@ -82,6 +106,11 @@ def finish(args: argparse.Namespace) -> argparse.Namespace:
         raise SystemExit("launch: --external-keepers/--external-takers exceed the team sizes")
     if not 1 <= args.port <= 65533:
         raise SystemExit("launch: --port must be between 1 and 65533 (it uses P, P+1, P+2)")
+    if any(i > args.keepers for i in args.freeze_keepers):
+        raise SystemExit(f"launch: --freeze-keepers names a keeper beyond --keepers {args.keepers}")
+    if args.freeze_keepers and args.load_weights is None:
+        raise SystemExit("launch: --freeze-keepers needs --load-weights DIR (frozen keepers play "
+                         "learned weights)")
     for a in args.server_arg:
         if "=" not in a:
             raise SystemExit(f"launch: --server-arg {a!r} is not NAME=VALUE")
@@ -106,6 +135,7 @@ def config_dict(args: argparse.Namespace, commands: dict[str, list[str]]) -> dic
         "external_keepers": args.external_keepers, "external_takers": args.external_takers,
         "max_restarts": args.max_restarts, "referee": args.referee,
         "load_weights": str(args.load_weights or ""),
+        "freeze_keepers": list(args.freeze_keepers),
     }
     return {"run": run, "commands": {k: v for k, v in commands.items()}}
 
