@@ -4,9 +4,11 @@
   from the protocol spec, noise off), send the ball past the receiver within kickable range at
   about the pass end speed, from several ball spots and for receivers in several directions.
 * HoldBall: one keeper holding against one charging taker on our server, episodes run by the
-  coach; the taker needs about 15 cycles to reach the ball, and episodes must last >= 24
-  cycles on average (measured about 29), i.e. the keeper keeps the ball for several cycles
-  after the taker arrives.
+  coach; the taker needs about 15 cycles to reach the ball, and episodes must last >= 30
+  cycles on average (measured about 39 with the 6.1 HoldBall and with the ring, protocol 15),
+  i.e. the keeper keeps the ball for 15+ cycles after the taker arrives.
+* HoldBall 6.1 geometry: the ball's spot 45 degrees off the taker-to-me line, on the side away
+  from the taker's body direction; straight ahead with no taker near; the turn to the goal.
 * The benchmark policies' choices on hand-made state vectors.
 """
 
@@ -185,7 +187,7 @@ def test_hold_ball_against_one_charging_taker(start_server, tmp_path):
             if kwy.exists():
                 durations = [int(ln.split("\t")[3]) for ln in kwy.read_text().splitlines() if ln[:1].isdigit()]
         assert len(durations) >= 40
-        assert sum(durations) / len(durations) >= 24
+        assert sum(durations) / len(durations) >= 30
     finally:
         for p in procs:
             if p.poll() is None:
