@@ -26,6 +26,8 @@ from typing import Any, Callable
 
 from protocol.sexp import MAX_DATAGRAM
 
+from .limits import UNLIMITED
+
 
 class Endpoint(asyncio.DatagramProtocol):
     """A well-known port: forwards ``(data, addr)`` to its handler."""
@@ -66,7 +68,8 @@ class Session(asyncio.DatagramProtocol):
 
     def __init__(self, kind: str, obj: Any, addr, version: float,
                  on_datagram: Callable[["Session", bytes], None],
-                 on_error: Callable[["Session", Exception], None], allow: int) -> None:
+                 on_error: Callable[["Session", Exception], None],
+                 allow: int = UNLIMITED) -> None:
         self.kind = kind
         self.obj = obj
         self.addr = addr
