@@ -24,7 +24,8 @@ def base_parser(prog: str, team: str, description: str) -> argparse.ArgumentPars
                          "degrees every 2 cycles)")
     ap.add_argument("--hold", choices=HOLD_MODES, default="code",
                     help="HoldBall: code = the original holdBall (keepaway-players.md 6.1, "
-                         "default); ring = the best of 18 spots round the body")
+                         "default); code60 = the same, the ball moved at most 60 degrees round "
+                         "the body per kick; ring = the best of 18 spots round the body")
     ap.add_argument("--confidence", choices=sorted(RULES), default="paper",
                     help="object confidence rule: paper (x0.99/cycle, reliable >= 0.5) or code "
                          "(1-age/100, players >= 0.88, ball >= 0.90)")

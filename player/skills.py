@@ -23,7 +23,7 @@ HOLD_DANGER = 5.0      # opponents nearer the ball than this make HoldBall move 
 HOLD_OFF_LINE = 45.0   # holdBall: degrees off the line away from the nearest opponent
 HOLD_AT_SPOT = 0.3     # holdBall: a ball this near its spot lets the keeper turn instead
 HOLD_TURN_KEEP = 0.85  # holdBall: ... if it then stays within this share of the kickable distance
-HOLD_MODES = ("code", "ring")
+HOLD_MODES = ("code", "code60", "ring")
 HOLD_SPOTS = 18        # candidate ball spots round the body
 HOLD_MAX_SPEED = 1.0   # a faster ball could not be stopped next cycle
 HOLD_MOVE_COST = 0.1   # metres of opponent distance traded per metre of ball movement
@@ -224,9 +224,11 @@ class Skills:
         self._kick_vel(act, delta, rate)
 
     def hold_ball(self, act: Actions, ratio: float = 0.7) -> None:
-        """HoldBall by ``hold_mode``: "code" (default) or "ring"."""
+        """HoldBall by ``hold_mode``: "code" (default), "code60" or "ring"."""
         if self.hold_mode == "ring":
             self.hold_ball_ring(act, ratio)
+        elif self.hold_mode == "code60":
+            self.hold_ball_code(act, ratio, HOLD_STEP)
         else:
             self.hold_ball_code(act, ratio)
 
@@ -246,12 +248,12 @@ class Skills:
         side = -1.0 if norm_angle(facing - away) > 0.0 else 1.0  # -sign(), sign(0) = -1
         return norm_angle(away + side * HOLD_OFF_LINE - wm.body)
 
-    def hold_ball_code(self, act: Actions, ratio: float = 0.7) -> None:
+    def hold_ball_code(self, act: Actions, ratio: float = 0.7, max_step: float = 180.0) -> None:
         """HoldBall as the original holdBall(ratio) (keepaway-players.md 6.1).
 
         If the ball already lies near its spot, turn towards the opponent goal when the ball
-        stays kickable through the turn; otherwise kick it to the spot (kickBallCloseToBody,
-        no step limit).  The spot test reads the body-relative angle as a global one and uses
+        stays kickable through the turn; otherwise kick it to the spot (kickBallCloseToBody;
+        ``max_step`` < 180 moves it at most that many degrees round the body per kick).  The spot test reads the body-relative angle as a global one and uses
         ``ratio`` as a distance, as the original code does.
         """
         wm = self.wm
@@ -264,7 +266,7 @@ class Skills:
             if abs(me - ball_next) < HOLD_TURN_KEEP * p.kickable_area:
                 self.turn_to_angle(act, angle_of(goal - me))
                 return
-        self.kick_close_to_body(act, ang, ratio, 180.0)
+        self.kick_close_to_body(act, ang, ratio, max_step)
 
     def hold_ball_ring(self, act: Actions, ratio: float = 0.7) -> None:
         """HoldBall (option ``--hold ring``): keep the ball where it is farthest from the opponents.

@@ -112,6 +112,17 @@ def test_hold_ball_code_puts_the_ball_45_degrees_off_the_line_from_the_taker(bod
     assert abs(wm.ball.pos - spot) < 0.02
 
 
+def test_hold_ball_code60_moves_the_ball_at_most_60_degrees_round_the_body():
+    wm = _world(polar(0.8, 0.0))
+    _taker(wm, 3.0 + 0j, 200.0)        # 6.1 wants the ball at 135 degrees
+    sk = Skills(wm)
+    sk.hold_mode = "code60"
+    act = Actions()
+    sk.hold_ball(act)
+    _apply_kick(wm, act)
+    assert abs(wm.ball.pos - polar(0.875, 60.0)) < 0.02
+
+
 def test_hold_ball_code_far_taker_means_straight_ahead():
     wm = _world(0.3 + 0.6j, 90.0)
     _taker(wm, 0.3 + 6.0j, -90.0)      # 5.4 m from the ball: not a threat
