@@ -38,6 +38,9 @@ def keeper_state(wm: WorldModel, n_keepers: int, n_takers: int,
     keepers.remove(k1)
     keepers.insert(0, k1)
     takers.sort(key=lambda t: abs(t - k1[1]))
+    # A configured n-vs-m state even when more players are on the pitch (e.g. a restarted keeper's
+    # old slot still standing there until the server drops it): the closest ones count.
+    del keepers[n_keepers:], takers[n_takers:]
     kxy = np.array([[k[1].real, k[1].imag] for k in keepers])
     txy = np.array([[t.real, t.imag] for t in takers])
     return state_vars(kxy, txy, (center.real, center.imag)), [k[0] for k in keepers]
