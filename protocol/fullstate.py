@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import msgspec
 
-from protocol.sexp import ProtocolError, fmt_num, parse1
+from protocol.sexp import ProtocolError, as_int as _int, as_number as _num, fmt_num, parse1
 
 __all__ = ["FullState", "FullStatePlayer", "parse_fullstate", "FULLSTATE_VERSIONS"]
 
@@ -94,18 +94,6 @@ class FullState(msgspec.Struct, gc=False):
         parts.extend(" " + p.wire(version) for p in self.players)
         parts.append(")")
         return "".join(parts).encode("latin-1") + (b"\0" if nul else b"")
-
-
-def _num(v) -> float:
-    if isinstance(v, (int, float)) and not isinstance(v, bool):
-        return v
-    raise ProtocolError(f"expected a number, got {v!r}", 0)
-
-
-def _int(v) -> int:
-    if isinstance(v, int) and not isinstance(v, bool):
-        return v
-    raise ProtocolError(f"expected an integer, got {v!r}", 0)
 
 
 def _item(items: dict, name: str, n: int | None = None) -> list:

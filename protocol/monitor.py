@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import msgspec
 
-from protocol.sexp import ProtocolError, Quoted, fmt_num, parse1
+from protocol.sexp import ProtocolError, Quoted, as_int as _int, as_number as _num, fmt_num, parse1
 
 __all__ = ["ShowPlayer", "Show", "parse_show", "BoardMessage", "parse_board", "MonitorCommand",
            "parse_monitor_command", "SHOW_VERSIONS", "LOG_VERSION_TO_MONITOR"]
@@ -94,18 +94,6 @@ class Show(msgspec.Struct, gc=False):
             out.append(" " + p.wire(version))
         out.append(")")
         return "".join(out).encode("latin-1") + (b"\0" if nul else b"")
-
-
-def _num(v) -> float:
-    if isinstance(v, (int, float)) and not isinstance(v, bool):
-        return v
-    raise ProtocolError(f"expected a number, got {v!r}", 0)
-
-
-def _int(v) -> int:
-    if isinstance(v, int) and not isinstance(v, bool):
-        return v
-    raise ProtocolError(f"expected an integer, got {v!r}", 0)
 
 
 def _player(e: list) -> ShowPlayer:

@@ -182,3 +182,17 @@ def encode(*exprs, nul: bool = True) -> bytes:
         _enc(e, out)
     s = "".join(out).encode("latin-1")
     return s + b"\0" if nul else s
+
+
+def as_number(v: object) -> int | float:
+    """A parsed atom that must be a number (typed message readers)."""
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return v
+    raise ProtocolError(f"expected a number, got {v!r}", 0)
+
+
+def as_int(v: object) -> int:
+    """A parsed atom that must be an integer."""
+    if isinstance(v, int) and not isinstance(v, bool):
+        return v
+    raise ProtocolError(f"expected an integer, got {v!r}", 0)
