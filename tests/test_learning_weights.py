@@ -139,3 +139,20 @@ def test_original_linear_sarsa_format_round_trip(tmp_path):
         np.testing.assert_array_equal(fresh.q_values(s), ag.q_values(s))
     with pytest.raises(WeightsError, match="memory_size"):
         load_weights(path, SmdpAgent(tile_widths(3, 2), 3, memory_size=1 << 16))
+
+
+def test_save_removes_temporaries_left_by_a_killed_save(tmp_path):
+    ag, _ = trained_agent(episodes=2)
+    path = tmp_path / "keeper-1.w"
+    stale, fresh = tmp_path / "keeper-1.w.abc123.tmp", tmp_path / "keeper-1.w.def456.tmp"
+    other = tmp_path / "keeper-2.w.abc123.tmp"
+    for f in (stale, fresh, other):
+        f.write_bytes(b"partial")
+    old = time.time() - 3600
+    os.utime(stale, (old, old))
+    os.utime(other, (old, old))
+    save_weights(str(path), ag, META)
+    assert not stale.exists()
+    assert fresh.exists()  # possibly another save in progress: never touched
+    assert other.exists()  # another keeper's file
+    assert path.exists()

@@ -23,9 +23,11 @@ of them, which our tiles2-exact hashing then reproduces slot for slot.
 
 from __future__ import annotations
 
+import glob
 import json
 import os
 import tempfile
+import time
 import zipfile
 
 import numpy as np
@@ -60,6 +62,7 @@ def _atomic_write(path: str, write) -> None:
     """write(file) into a temporary file beside path, fsync, rename over path, fsync the directory."""
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
+    _remove_stale_temporaries(path)
     fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".", suffix=".tmp", dir=directory)
     try:
         os.fchmod(fd, 0o644)
@@ -82,6 +85,20 @@ def _atomic_write(path: str, write) -> None:
             os.close(dfd)
     except OSError:
         pass
+
+
+STALE_TMP_SECONDS = 60.0
+"""A temporary of ours older than this was left by a process killed mid-save (saves take ms)."""
+
+
+def _remove_stale_temporaries(path: str) -> None:
+    cutoff = time.time() - STALE_TMP_SECONDS
+    for tmp in glob.glob(glob.escape(path) + ".*.tmp"):
+        try:
+            if os.path.getmtime(tmp) < cutoff:
+                os.unlink(tmp)
+        except OSError:
+            pass
 
 
 def read_config(path: str) -> dict:
