@@ -161,14 +161,15 @@ class Client:
                     return False
                 time.sleep(0.01)
                 continue
-            last = time.monotonic()
-            if src != self.server:
-                continue
-            text = data.rstrip(b"\0").decode("latin-1", "replace")
-            if self.record is not None:
-                self.record.write(text.replace("\n", " ") + "\n")
-            if self._handle(text):
-                return True
+            if src == self.server:  # anyone else's datagrams are dropped unread
+                last = time.monotonic()
+                text = data.rstrip(b"\0").decode("latin-1", "replace")
+                if self.record is not None:
+                    self.record.write(text.replace("\n", " ") + "\n")
+                if self._handle(text):
+                    return True
+            # Checked after a stranger's datagram too: junk queued behind a (think) must not
+            # leave the think unanswered until the server's timeout.
             if self.think_pending and not select.select((sock,), (), (), 0)[0]:
                 self.think_pending = False
                 self._act(done=True)
