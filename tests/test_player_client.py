@@ -70,3 +70,40 @@ def test_gives_up_without_a_server(tmp_path):
                        cwd=ROOT, env=ENV, capture_output=True, text=True, timeout=20)
     assert r.returncode == 0
     assert "no server" in r.stderr
+
+
+def _udp_port_of(pid: int) -> int:
+    """The local port of a process's UDP socket, from /proc (no external tools)."""
+    inodes = {os.readlink(f"/proc/{pid}/fd/{fd}")[8:-1] for fd in os.listdir(f"/proc/{pid}/fd")
+              if os.readlink(f"/proc/{pid}/fd/{fd}").startswith("socket:[")}
+    for line in Path("/proc/net/udp").read_text().splitlines()[1:]:
+        cols = line.split()
+        if cols[9] in inodes:
+            return int(cols[1].split(":")[1], 16)
+    raise AssertionError(f"no UDP socket for pid {pid}")
+
+
+@pytest.mark.timeout(60)
+def test_strangers_junk_never_delays_the_answer_to_think(start_server, tmp_path):
+    """A stranger flooding a player's own port must not hold back its (done) (soak finding)."""
+    import socket
+
+    s = start_server("server::synch_mode=true")
+    log = tmp_path / "taker.log"
+    p = subprocess.Popen([sys.executable, "-m", "player.taker", "--port", str(s.port)],
+                         cwd=ROOT, env=ENV, stdout=log.open("w"), stderr=subprocess.STDOUT,
+                         start_new_session=True)
+    try:
+        _wait_for(log, "connected as", 1, 20)
+        port = _udp_port_of(p.pid)
+        junk = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        end = time.monotonic() + 4.0
+        while time.monotonic() < end:
+            junk.sendto(b"(think)\0", ("127.0.0.1", port))
+            time.sleep(0.0005)
+        junk.close()
+        assert p.poll() is None
+        missed = [line for line in s.lines if "missed a cycle" in line]
+        assert not missed, missed
+    finally:
+        _kill(p)
