@@ -55,6 +55,21 @@ def test_alpha_is_shared_among_active_tiles():
     assert np.count_nonzero(ag.weights) == 416
 
 
+def test_tiles_sharing_a_slot_each_move_it():
+    """A memory too small for the tiles: shared slots get one increment per tile (tiles2's loop)."""
+    ag = SmdpAgent([3.0] * 13, n_actions=3, config=LearnerConfig(epsilon=0.0), seed=1,
+                   memory_size=64)
+    s = np.linspace(1, 13, 13)
+    a = ag.start_episode(s)
+    chosen = ag._band(ag.coder.tiles(s), a)
+    assert len(np.unique(chosen)) < len(chosen)          # the memory overflowed: slots shared
+    expected = np.zeros(64)
+    for slot in chosen:                                  # the original's update, tile by tile
+        expected[slot] += 0.125 / 416 * 10.0
+    ag.end_episode(10.0)
+    assert np.allclose(ag.weights, expected)
+
+
 @pytest.mark.parametrize("learner", ["sarsa", "qlearning"])
 def test_exploring_episode_by_hand(learner):
     """Random actions (epsilon = 1): Sarsa bootstraps on Q(s',a'), Q-learning on max Q(s')."""

@@ -136,8 +136,12 @@ class SmdpAgent:
         return ties[0] if len(ties) == 1 else ties[int(rng.integers(len(ties)))]
 
     def _update(self, delta: float) -> None:
-        """theta += alpha/|F| * delta * e over the nonzero traces only."""
-        self.weights[self._trace_idx] += (self._step_size * delta) * self._trace_val
+        """theta += alpha/|F| * delta * e over the nonzero traces only.
+
+        np.add.at, not `w[idx] += ...`: once the memory overflows, tiles share slots and a shared
+        slot must move once per tile, as the original's loop moves it (it is also the faster).
+        """
+        np.add.at(self.weights, self._trace_idx, (self._step_size * delta) * self._trace_val)
 
     def _replace_traces(self, block: np.ndarray, n_available: int, chosen: np.ndarray,
                         cut: bool) -> None:
