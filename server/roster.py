@@ -6,6 +6,7 @@ network layer calls these and sends the result.
 from __future__ import annotations
 
 import re
+from typing import Any, Iterable
 
 from . import actions
 from .world import STATE_GOALIE, STATE_STAND, Player, World
@@ -104,6 +105,49 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
     if version >= 18:
         actions.set_synch_see(world, p)
     return p
+
+
+class HeldInits:
+    """Inits held back for the restart race of synchronous mode.
+
+    A client killed between a (think) and its (done) leaves the server waiting up to 1.25 s
+    with nothing to send it, so nothing reveals its closed port (ICMP refused); a restarted
+    agent's init in that window would find no free slot and join as a new number, beside a
+    ghost.  So an init from the host of a team-mate that owes its (done) waits until the next
+    think phase has ended: by then that team-mate has been sent the next cycle's messages and
+    either answered (alive: the init gets a new number, as in rcssserver) or been dropped on
+    its refused port (dead: the init takes its slot).  The wait is at most two missed-cycle
+    timeouts; an init that retries meanwhile (from the same address) stays held, once.
+    """
+
+    def __init__(self) -> None:
+        self._held: dict[Any, tuple[str, float, bool, int]] = {}
+
+    def __bool__(self) -> bool:
+        return bool(self._held)
+
+    def hold(self, addr, team: str, version: float, goalie: bool, step: int,
+             owing: Iterable[tuple[str, str]]) -> bool:
+        """True if this init must wait: its address has one held already, or a player of
+        ``team`` from ``addr``'s host is among ``owing`` ((host, team) of players owing
+        their (done)).  ``step`` is the server's step count now."""
+        held = self._held.get(addr)
+        if held is None:
+            if (addr[0], team) not in set(owing):
+                return False
+            step_held = step
+        else:
+            step_held = held[3]
+        self._held[addr] = (team, version, goalie, step_held)
+        return True
+
+    def due(self, step: int) -> list[tuple[Any, str, float, bool]]:
+        """The inits to answer now, at the end of a think phase (``step`` steps done): those
+        held before the last step, i.e. across one whole think phase since."""
+        out = [(addr, t, v, g) for addr, (t, v, g, s) in self._held.items() if s < step]
+        for entry in out:
+            del self._held[entry[0]]
+        return out
 
 
 def _reset_counters(p: Player, sp) -> None:
