@@ -86,6 +86,7 @@ class Server:
         self._deadline = 0.0
         self._post_think: list[str] = []
         self.missed_in_row = 0
+        self.held = roster.HeldInits()
         self.stopped: asyncio.Event | None = None  # created in start()
         self._monitor_count = 0
 
@@ -185,12 +186,12 @@ class Server:
                 return
             if text.startswith("(init "):
                 team, version, goalie = roster.parse_init(text)
-                if not self._may_open(self._player_ep, addr):
+                if self.synch and self.held.hold(addr, team, version, goalie, self.steps,
+                                                 self._owing()):
                     return
-                p = roster.add_player(world, team, version, goalie)
-                head = f"(init {p.side} {p.unum} {world.play_mode})\0".encode()
-                tail = [b"(ok synch_see)\0"] if p.version >= 18 else []
-            elif text.startswith("(reconnect "):
+                self._init_player(addr, team, version, goalie)
+                return
+            if text.startswith("(reconnect "):
                 team, unum = roster.parse_reconnect(text)
                 if not self._may_open(self._player_ep, addr):
                     return
@@ -209,6 +210,26 @@ class Server:
         except Exception as e:  # bad input must never take the server down
             _log(f"server: error handling an init datagram from {addr}: {e!r}")
             return
+        self._open_player(p, addr, head, tail)
+
+    def _owing(self) -> list[tuple[str, str]]:
+        """(host, team) of the players owing their (done) for the current think."""
+        return [(s.addr[0], s.obj.team) for s in self.awaiting if s.kind == "player"]
+
+    def _init_player(self, addr, team: str, version: float, goalie: bool) -> None:
+        """Register a player for an accepted init (at once, or when server.roster.HeldInits
+        lets it go) and open its session."""
+        try:
+            if not self._may_open(self._player_ep, addr):
+                return
+            p = roster.add_player(self.world, team, version, goalie)
+        except roster.InitError as e:
+            self._send_wellknown(self._player_ep, [e.reply.encode() + b"\0"], addr)
+            return
+        head = f"(init {p.side} {p.unum} {self.world.play_mode})\0".encode()
+        self._open_player(p, addr, head, [b"(ok synch_see)\0"] if p.version >= 18 else [])
+
+    def _open_player(self, p, addr, head: bytes, tail: list[bytes]) -> None:
         s = self._new_session("player", p, addr, p.version)
         self.player_sessions[p.index] = s
         self._rebuild_active()
@@ -495,6 +516,10 @@ class Server:
         self.thinking = False
         post: list[str] = []
         try:
+            if self.held:
+                for addr, team, version, goalie in self.held.due(self.steps):
+                    if (0, addr) not in self.by_addr:
+                        self._init_player(addr, team, version, goalie)
             self.run_buffered()
             for ev in self._post_think:
                 self.event(ev)
