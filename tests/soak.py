@@ -51,6 +51,8 @@ EXPECTED_ANSWERS = {
 """What rcssserver 19 answers strangers (conformance/bad_input_*.txt); nothing else may come back,
 and nothing at all from a per-client port (those sockets only talk to their own client)."""
 _REPLY_KIND = re.compile(rb"\((\w+)(?: ([\w-]+))?")
+_CONNECTED = re.compile(r"connected as ([lr]) (\d+) ")
+"""The line a player client logs when the server accepts its init (player.client)."""
 
 
 # --------------------------------------------------------------------------- processes
@@ -511,6 +513,16 @@ class Soak:
                 except (WeightsError, OSError) as e:
                     f["previous_file_loads"] = f"{e}"
 
+    def uniform_numbers(self) -> dict[str, list[str]]:
+        """Side and number each player process connected with, in order, across its restarts
+        (a restarted agent must take back its own place, not join beside a ghost)."""
+        out = {}
+        for f in sorted(self.dir.glob("*.log")):
+            found = _CONNECTED.findall(f.read_text(errors="replace"))
+            if found:
+                out[f.stem] = [f"{side} {unum}" for side, unum in found]
+        return out
+
     def client_errors(self) -> dict[str, int]:
         """Tracebacks and failed decisions in the players' and coach's logs."""
         out = {}
@@ -656,6 +668,10 @@ class Soak:
             odd = {k: v for k, v in h.answers.items() if k not in EXPECTED_ANSWERS}
             if odd:
                 problems.append(f"answers rcssserver would not give: {odd}")
+        numbers = self.uniform_numbers()
+        moved = {k: v for k, v in numbers.items() if len(set(v)) > 1}
+        if moved:
+            problems.append(f"restarted players came back with another number: {moved}")
         failing = self.client_errors()
         if failing:
             problems.append(f"clients report errors: {failing}")
@@ -667,7 +683,7 @@ class Soak:
             "mean_cycles_per_s": round(cycles / elapsed, 1) if elapsed else None,
             "speed": speed, "server_rss_growth_after_warmup": rss_growth,
             "rss_kb_over_time": [(s["t"], s["server_rss_kb"]) for s in self.samples[:: max(1, len(self.samples) // 60)]],
-            "faults": self.faults, "restarts_reported": restarts,
+            "faults": self.faults, "restarts_reported": restarts, "uniform_numbers": numbers,
             "weights_reads": self.weights_reads, "weights_failures": self.weights_failures,
             "hostile": None if h is None else {"sent": h.sent, "by_kind": h.by_kind,
                                                "by_target": h.by_target, "answers": h.answers,

@@ -37,5 +37,8 @@ def test_short_soak(tmp_path):
     assert p.returncode == 0, out[-3000:]
     injected = {f["fault"] for f in summary["faults"] if f.get("injected")}
     assert {"kill -9 keeper", "kill -9 taker", "kill -9 coach", "SIGSTOP 3 s"} <= injected
+    # the killed keeper came back with its own number (as did every restarted player)
+    assert len(summary["uniform_numbers"]["keeper-2"]) >= 2
+    assert all(len(set(v)) == 1 for v in summary["uniform_numbers"].values())
     assert summary["hostile"]["sent"] >= 5000
     assert summary["kwy"] == {"contiguous": True, "durations_consistent": True, "chained": True}
