@@ -104,7 +104,8 @@ def _omit(noisy: float, far: float, too_far: float, rng: Any) -> bool:
 
 _DIR_CHG_TEXT: dict[int, str] = {}
 _DIST_CHG_TEXT: dict[tuple[float, int], str] = {}
-_TEXT_CACHE_MAX = 1 << 16
+_TEXT_CACHE_MAX = 1 << 12
+"""Entries of each text cache (emptied when full): a few hundred KB at most."""
 
 
 def _chg(ovx: float, ovy: float, dx: float, dy: float, d: float, noisy: float,
@@ -131,7 +132,7 @@ def _chg(ovx: float, ovy: float, dx: float, dy: float, d: float, noisy: float,
         if k:
             dir_text = _DIR_CHG_TEXT.get(k)
             if dir_text is None:
-                if len(_DIR_CHG_TEXT) > _TEXT_CACHE_MAX:
+                if len(_DIR_CHG_TEXT) >= _TEXT_CACHE_MAX:
                     _DIR_CHG_TEXT.clear()
                 dir_text = _DIR_CHG_TEXT[k] = "%g" % (k * 0.1)
         else:
@@ -142,7 +143,7 @@ def _chg(ovx: float, ovy: float, dx: float, dy: float, d: float, noisy: float,
         key = (noisy, k)
         dist_text = _DIST_CHG_TEXT.get(key)
         if dist_text is None:
-            if len(_DIST_CHG_TEXT) > _TEXT_CACHE_MAX:
+            if len(_DIST_CHG_TEXT) >= _TEXT_CACHE_MAX:
                 _DIST_CHG_TEXT.clear()
             dist_text = _DIST_CHG_TEXT[key] = "%g" % (noisy * (k * 0.02))
     else:  # noisy * (+-0.0): noisy >= 0, so the sign is the ratio's
@@ -244,29 +245,39 @@ def _rel_dir(o: _Observer, dx: float, dy: float) -> float:
     return a
 
 
-# Flags that may be seen, per (flag table, cone, near zone, 1 m cell, 10 degree head bin): a
+# Flags that may be seen, per (flag table, cone, near zone, 2 m cell, 10 degree head bin): a
 # superset of the flags in the cone or the near zone from any point of the cell with any head
 # direction of the bin, in table order.  The exact rcssserver test in ``_flags`` then runs on
 # ~25 flags instead of 55, with the same result.  Widening the cone by half a bin and moving
 # its apex back by r / sin(half angle) (r: the cell's half diagonal) covers every observer of
 # the cell, so a miss costs no more than one plain pre-test of the 55 flags.
-_CELL = 1.0
+_CELL = 2.0
 _BINS = 36
 _BIN = TWO_PI / _BINS
 _CELL_R = _CELL * 0.5 * math.sqrt(2.0) * (1.0 + 1e-9) + 1e-9
-_CANDIDATES: dict[tuple, tuple] = {}
+_SPAN = 1 << 12
+"""Cell rows per column in a cell's integer key; cells with |cy| >= _SPAN / 2 are not cached."""
+_CONES: dict[tuple, dict[int, tuple]] = {}
+"""(table id, half angle, near) -> cell and bin key -> candidates.  Integer keys (~70 bytes an
+entry) and the bound below keep it under 1 MB: a 3v2 game in a 20 m region visits ~5000 keys,
+a whole pitch ~120000, and a cache that kept growing would show as server RSS growth."""
 _SHARED: dict[tuple, tuple] = {}
-_CANDIDATES_MAX = 1 << 16
+_CANDIDATES_MAX = 1 << 13
+_stored = 0
 
 
 def _candidates(table: tuple, half: float, near: float, px: float, py: float,
                 hdir: float) -> tuple:
     """The flags of ``table`` that may be seen from (px, py) with head direction ``hdir``."""
+    global _stored
     cx = math.floor(px / _CELL)
     cy = math.floor(py / _CELL)
     k = int((hdir % TWO_PI) / _BIN) % _BINS
-    key = (id(table), half, near, cx, cy, k)
-    hit = _CANDIDATES.get(key)
+    cone = _CONES.get((id(table), half, near))
+    if cone is None:
+        cone = _CONES[(id(table), half, near)] = {}
+    key = (cx * _SPAN + cy) * _BINS + k
+    hit = cone.get(key)
     if hit is not None:
         return hit
     wide = half + _BIN * 0.5 + 1e-6
@@ -289,10 +300,15 @@ def _candidates(table: tuple, half: float, near: float, px: float, py: float,
             elif (fx - ccx) ** 2 + (fy - ccy) ** 2 <= near2:
                 out.append(entry)
         hit = tuple(out)
-    if len(_CANDIDATES) >= _CANDIDATES_MAX:
-        _CANDIDATES.clear()
+    if not -_SPAN < 2 * cy < _SPAN:
+        return hit
+    if _stored >= _CANDIDATES_MAX:
+        _CONES.clear()
         _SHARED.clear()
-    hit = _CANDIDATES[key] = _SHARED.setdefault(hit, hit)  # neighbouring cells share sets
+        _stored = 0
+        cone = _CONES[(id(table), half, near)] = {}
+    _stored += 1
+    hit = cone[key] = _SHARED.setdefault(hit, hit)  # neighbouring cells share sets
     return hit
 
 

@@ -317,8 +317,41 @@ def test_flag_candidates_give_the_same_sees_as_all_flags(monkeypatch):
             out.append(see_message(w, me, random.Random(5)))
         return out
 
-    see_mod._CANDIDATES.clear()
+    see_mod._CONES.clear()
+    see_mod._stored = 0
     cached = sees()
-    assert len(see_mod._CANDIDATES) > 100
+    assert see_mod._stored > 100
     monkeypatch.setattr(see_mod, "_candidates", lambda table, *a: table)
     assert sees() == cached
+
+
+def test_see_caches_stay_bounded(monkeypatch):
+    """The see caches (flag candidates per cell, DIST_CHG / DIR_CHG texts) are emptied when full,
+    so a long game all over the pitch cannot grow the server (30-minute soak RSS check)."""
+    import server.see as see_mod
+
+    monkeypatch.setattr(see_mod, "_CANDIDATES_MAX", 200)
+    monkeypatch.setattr(see_mod, "_TEXT_CACHE_MAX", 300)
+    see_mod._CONES.clear()
+    see_mod._SHARED.clear()
+    see_mod._DIST_CHG_TEXT.clear()
+    see_mod._DIR_CHG_TEXT.clear()
+    see_mod._stored = 0
+    w, me = world()
+    q = other(w, "r", 1, 5.0, 0.0)
+    rng = random.Random(3)
+    emptied = 0
+    for _ in range(600):
+        before = see_mod._stored
+        me.x, me.y = rng.uniform(-52, 52), rng.uniform(-34, 34)
+        me.body, me.neck = rng.uniform(-180, 180), rng.uniform(-90, 90)
+        me.vx, me.vy = rng.uniform(-1, 1), rng.uniform(-1, 1)
+        q.x, q.y = me.x + rng.uniform(-20, 20), me.y + rng.uniform(-20, 20)
+        w.ball.x, w.ball.y = me.x + rng.uniform(-20, 20), me.y + rng.uniform(-20, 20)
+        see_message(w, me, random.Random(5))
+        emptied += see_mod._stored < before
+        stored = sum(len(c) for c in see_mod._CONES.values())
+        assert stored == see_mod._stored <= 200
+        assert len(see_mod._SHARED) <= 200
+        assert len(see_mod._DIST_CHG_TEXT) <= 300 and len(see_mod._DIR_CHG_TEXT) <= 300
+    assert emptied >= 2 and see_mod._DIST_CHG_TEXT
