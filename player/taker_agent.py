@@ -45,10 +45,9 @@ class TakerAgent:
             if takers[0][2] is None:
                 sk.hold_ball(act, 0.3)
                 return act
-        closest = takers[0][2]
-        if closest is not None and takers[0][0] < self.wm.p.kickable_area:
+        if self._mate_has_ball(*takers[0][::2]):
             sk.turn_to_ball(act)  # a fellow taker has it: don't get in its way
-            sk.neck_to(act, ball)
+            sk.neck_to_angle(act, 0.0)
             return act
         option = self._option(takers)
         if option == 0:
@@ -61,6 +60,14 @@ class TakerAgent:
                 sk.block_pass(act, k1, others[option - 1])
         sk.neck_to(act, ball)
         return act
+
+    def _mate_has_ball(self, dist: float, nearest: Mobile | None) -> bool:
+        """Rule 4 of keepaway-players.md 7.1: the player of either team nearest the ball is another
+        taker (``nearest``, None = me, ``dist`` from the ball), within kickable distance of it."""
+        if nearest is None or dist >= self.wm.p.kickable_area:
+            return False
+        ball = self.wm.ball.pos
+        return all(abs(o.pos - ball) > dist for o in self.wm.usable_opps())
 
     def _option(self, takers: list) -> int:
         """0 = GoToBall, k >= 1 = BlockPass(K_{k+1})."""

@@ -9,6 +9,7 @@
   i.e. the keeper keeps the ball for 15+ cycles after the taker arrives.
 * HoldBall 6.1 geometry: the ball's spot 45 degrees off the taker-to-me line, on the side away
   from the taker's body direction; straight ahead with no taker near; the turn to the goal.
+* Hand-coded-T's "don't interfere" rule (keepaway-players.md 7.1, 4).
 * The benchmark policies' choices on hand-made state vectors.
 """
 
@@ -32,6 +33,7 @@ from player.params import Params
 from player.policies.factory import make_keeper_policy
 from player.policies.handcoded import HandCodedPolicy
 from player.skills import Skills
+from player.taker_agent import TakerAgent
 from player.worldmodel import WorldModel
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -168,6 +170,22 @@ def test_hold_ball_moves_the_ball_away_from_a_close_taker():
         _apply_kick(wm, act)
         assert abs(wm.ball.pos - wm.pos) < wm.p.kickable_area
         assert abs(wm.ball.pos - (t.pos + t.vel)) > abs(0.8 - (t.pos + t.vel)) + 0.3
+
+
+@pytest.mark.parametrize("keeper_at, interferes", [(0.3 - 0.3j, True), (0.5 - 3.0j, False)])
+def test_taker_leaves_the_ball_to_a_fellow_taker_only_if_it_is_nearest_of_all(keeper_at, interferes):
+    """keepaway-players.md 7.1 rule 4: turn to the ball (don't interfere) only when the player of
+    either team nearest the ball is another taker within kickable range; else intercept."""
+    wm = WorldModel(Params(), "takers", 2, 3, RULES["paper"])
+    wm.unum, wm.time, wm.side = 1, 100, "r"
+    wm.pos, wm.vel, wm.body, wm.neck = 0j, 0j, 90.0, 0.0
+    wm.ball.pos, wm.ball.vel, wm.ball.seen = 2.0j, 0j, 100      # 2 m straight ahead
+    mate = wm.mates[2]
+    mate.pos, mate.vel, mate.seen = 2.6j, 0j, 100               # 0.6 m from the ball
+    k = wm.opps[1]
+    k.pos, k.vel, k.seen = 2.0j + keeper_at, 0j, 100            # 0.42 m / 3 m from the ball
+    act = TakerAgent(wm, "handcoded").decide()
+    assert (act.dash is not None) == interferes and (act.turn != 0.0) != interferes
 
 
 def _spawn(args: list[str], log: Path) -> subprocess.Popen:
