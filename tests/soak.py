@@ -14,8 +14,9 @@ It runs ``python -m launch`` (synchronous mode, learning keepers) and, while it 
   * samples the server's RSS, the simulated cycles and every weights file (each must load).
 At the end it checks: no process exit other than the injected ones; .kwy episode numbers
 contiguous and durations consistent with the cycle counts; server RSS growth <= 10% after
-warm-up; cycles per second not decaying; every weights read succeeded; and writes
-``soak-summary.json`` in the run directory (also printed). Exit status 0 when all checks pass.
+warm-up; cycles per second not decaying (figures with the load average) nor the stack's CPU time
+per cycle growing; every weights read succeeded; restarted players back with their own uniform
+numbers; and writes ``soak-summary.json`` in the run directory (also printed). Exit status 0 when all checks pass.
 """
 
 from __future__ import annotations
@@ -64,6 +65,18 @@ def rss_kb(pid: int) -> int | None:
     except OSError:
         return None
     return None
+
+
+_TICK = os.sysconf("SC_CLK_TCK")
+
+
+def cpu_s(pid: int) -> float | None:
+    """User + system CPU seconds a process has used so far."""
+    try:
+        f = Path(f"/proc/{pid}/stat").read_text().rsplit(") ", 1)[1].split()
+        return (int(f[11]) + int(f[12])) / _TICK
+    except (OSError, IndexError, ValueError):
+        return None
 
 
 def udp_ports(pid: int) -> list[int]:
@@ -368,6 +381,8 @@ class Soak:
         self.dir = Path(a.run_dir or f"runs/soak-{time.strftime('%Y%m%d-%H%M%S')}").resolve()
         self.kwy = KwyLog(self.dir / "keepaway.kwy")
         self.samples: list[dict] = []
+        self.cpu: dict[int, float] = {}
+        """CPU seconds of every process of the stack seen so far (the dead ones' last value)."""
         self.weights_reads = 0
         self.weights_failures: list[str] = []
         self.faults: list[dict] = []
@@ -433,10 +448,17 @@ class Soak:
         self.kwy.poll()
         pids = self.children()
         srv = pids.get("server")
+        for pid in pids.values():
+            c = cpu_s(pid)
+            if c is not None:
+                self.cpu[pid] = c
         self.samples.append({"t": round(time.monotonic() - self.t0, 2),
                              "cycles": self.kwy.ends[-1] if self.kwy.episodes else 0,
                              "episodes": self.kwy.episodes,
-                             "server_rss_kb": rss_kb(srv) if srv else None})
+                             "server_rss_kb": rss_kb(srv) if srv else None,
+                             "server_cpu_s": self.cpu.get(srv, 0.0),
+                             "stack_cpu_s": round(sum(self.cpu.values()), 2),
+                             "load1": round(os.getloadavg()[0], 2)})
 
     def check_weights(self) -> None:
         from player.learning.weights import WeightsError, read_config
@@ -640,10 +662,26 @@ class Soak:
         if third >= 2:
             def rate(ss):
                 return (ss[-1]["cycles"] - ss[0]["cycles"]) / max(1e-9, ss[-1]["t"] - ss[0]["t"])
-            first, last = rate(post[:third]), rate(post[-third:])
-            speed = {"first_third_cycles_per_s": round(first, 1), "last_third_cycles_per_s": round(last, 1)}
+            def cost(ss, key):
+                return (ss[-1][key] - ss[0][key]) * 1e3 / max(1, ss[-1]["cycles"] - ss[0]["cycles"])
+
+            def load(ss):
+                return sum(x["load1"] for x in ss) / len(ss)
+            a, b = post[:third], post[-third:]
+            first, last = rate(a), rate(b)
+            cpu_first, cpu_last = cost(a, "stack_cpu_s"), cost(b, "stack_cpu_s")
+            speed = {"first_third_cycles_per_s": round(first, 1), "last_third_cycles_per_s": round(last, 1),
+                     "first_third_load1": round(load(a), 1), "last_third_load1": round(load(b), 1),
+                     "first_third_stack_cpu_ms_per_cycle": round(cpu_first, 3),
+                     "last_third_stack_cpu_ms_per_cycle": round(cpu_last, 3),
+                     "first_third_server_cpu_ms_per_cycle": round(cost(a, "server_cpu_s"), 3),
+                     "last_third_server_cpu_ms_per_cycle": round(cost(b, "server_cpu_s"), 3)}
             if first > 0 and last < self.a.min_speed_ratio * first:
-                problems.append(f"cycles per second decayed: {first:.0f} -> {last:.0f}")
+                problems.append(f"cycles per second decayed: {first:.0f} -> {last:.0f} (load average "
+                                f"{speed['first_third_load1']} -> {speed['last_third_load1']})")
+            # what the stack itself spends per cycle, whatever else the machine runs
+            if cpu_first > 0 and cpu_last * self.a.min_speed_ratio > cpu_first:
+                problems.append(f"CPU per cycle grew: {cpu_first:.2f} -> {cpu_last:.2f} ms")
         if self.server_binds != ["127.0.0.1"]:
             problems.append(f"server sockets bound to {self.server_binds}, not only 127.0.0.1")
         # weights and faults
@@ -683,6 +721,7 @@ class Soak:
             "mean_cycles_per_s": round(cycles / elapsed, 1) if elapsed else None,
             "speed": speed, "server_rss_growth_after_warmup": rss_growth,
             "rss_kb_over_time": [(s["t"], s["server_rss_kb"]) for s in self.samples[:: max(1, len(self.samples) // 60)]],
+            "load1_over_time": [(s["t"], s["load1"]) for s in self.samples[:: max(1, len(self.samples) // 60)]],
             "faults": self.faults, "restarts_reported": restarts, "uniform_numbers": numbers,
             "weights_reads": self.weights_reads, "weights_failures": self.weights_failures,
             "hostile": None if h is None else {"sent": h.sent, "by_kind": h.by_kind,
@@ -718,7 +757,7 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     a = parser().parse_args(argv)
     s = Soak(a).run()
-    printable = {k: v for k, v in s.items() if k != "rss_kb_over_time"}
+    printable = {k: v for k, v in s.items() if not k.endswith("_over_time")}
     print(json.dumps(printable, indent=1))
     print("soak:", "PASSED" if s["passed"] else "FAILED: " + "; ".join(s["problems"]))
     return 0 if s["passed"] else 1
