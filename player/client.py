@@ -139,40 +139,54 @@ class Client:
             signal.signal(signal.SIGINT, old[1])
 
     def _loop(self) -> bool:
-        """Handle messages; True on (bye), False when the server fell silent."""
+        """Handle messages; True on (bye), False when the server fell silent.
+
+        The socket is non-blocking: a read that finds the queue empty is what answers a pending
+        (think), and only then does the loop block (one poll), so a burst of datagrams costs one
+        read each and no timeout changes.
+        """
         sock = self.sock
+        sock.setblocking(False)
+        poll = select.poll()
+        poll.register(sock, select.POLLIN)
+        wait = poll.poll
+        idle_ms = 1000.0 * self.idle_timeout
+        server = self.server
         last = time.monotonic()
         while True:
-            timeout = self.idle_timeout
-            if self.deadline is not None:
-                timeout = max(0.0, self.deadline - time.monotonic())
-            sock.settimeout(timeout if timeout > 0 else 1e-4)
             try:
                 data, src = sock.recvfrom(8192)
-            except socket.timeout:
-                if self.deadline is not None and time.monotonic() >= self.deadline:
-                    self._act()
+            except BlockingIOError:
+                if self.think_pending:  # the queue is drained: answer the latest think
+                    self.think_pending = False
+                    self._act(done=True)
                     continue
-                if time.monotonic() - last >= self.idle_timeout:
-                    return False
+                if self.deadline is None:
+                    if not wait(idle_ms) and time.monotonic() - last >= self.idle_timeout:
+                        return False
+                    continue
+                left = self.deadline - time.monotonic()
+                if left <= 0.0 or not wait(1000.0 * left):
+                    if time.monotonic() >= self.deadline:
+                        self._act()
+                    elif time.monotonic() - last >= self.idle_timeout:
+                        return False
                 continue
             except OSError:
                 if time.monotonic() - last >= self.idle_timeout:
                     return False
                 time.sleep(0.01)
                 continue
-            if src == self.server:  # anyone else's datagrams are dropped unread
-                last = time.monotonic()
-                text = data.rstrip(b"\0").decode("latin-1", "replace")
-                if self.record is not None:
-                    self.record.write(text.replace("\n", " ") + "\n")
-                if self._handle(text):
-                    return True
-            # Checked after a stranger's datagram too: junk queued behind a (think) must not
-            # leave the think unanswered until the server's timeout.
-            if self.think_pending and not select.select((sock,), (), (), 0)[0]:
-                self.think_pending = False
-                self._act(done=True)
+            if src != server:  # anyone else's datagrams are dropped unread
+                if time.monotonic() - last >= self.idle_timeout:
+                    return False
+                continue
+            last = time.monotonic()
+            text = data.rstrip(b"\0").decode("latin-1")
+            if self.record is not None:
+                self.record.write(text.replace("\n", " ") + "\n")
+            if self._handle(text):
+                return True
 
     def _handle(self, text: str) -> bool:
         wm = self.wm

@@ -1,7 +1,10 @@
-"""Fast readers for the per-cycle server messages (see, sense_body).
+"""Fast readers for the per-cycle server messages (see, sense_body): only what the player uses.
 
-These two arrive every cycle, so they are read with one regular-expression scan each instead of
-a general S-expression parse (about 10x faster).  Everything else goes through protocol.sexp.
+These two arrive every cycle, so each is read with one regular-expression scan instead of a
+general S-expression parse, and only the fields the world model reads are converted: the flags
+(name, distance, direction), the ball and the players from a see; time, speed, head angle, kick
+count, effort and the ball collision from a sense_body.  Lines and the other counters are not
+read.  Everything else goes through protocol.sexp.
 """
 
 from __future__ import annotations
@@ -9,11 +12,17 @@ from __future__ import annotations
 import re
 from typing import NamedTuple
 
-from player.landmarks import FLAGS, LINES
+from player.landmarks import FLAGS
 
-_OBJ = re.compile(r"\(\(([^()]*)\)([^()]*)\)")
+_FLAG = re.compile(r"\(\(((?:f|g|flag|goal) [^()]*)\) ([^ ()]+) ([^ ()]+)")
+"""A named flag or goal with at least two values: name, distance, direction."""
+_MOBILE = re.compile(r"\(\(([pPbB][^()]*)\) ([^ ()]+) ([^ ()]+)([^()]*)\)")
+"""A player or the ball with at least two values: name, distance, direction, the rest."""
 _ITEM = re.compile(r"\((\w+) ([^()]*)\)")
 _TIME = re.compile(r"\((?:see|sense_body) (-?\d+)")
+_SB = re.compile(r"\(sense_body (-?\d+) \(view_mode [^()]*\) \(stamina [^ ()]+ ([^ ()]+)[^()]*\) "
+                 r"\(speed ([^ ()]+) ([^ ()]+)\) \(head_angle ([^ ()]+)\) \(kick (\d+)\)")
+"""The v7+ layout of a sense_body's head, the part the player reads."""
 
 
 class SeenPlayer(NamedTuple):
@@ -30,7 +39,6 @@ class SeenPlayer(NamedTuple):
 class See(NamedTuple):
     time: int
     flags: list            # (position, dist, dir)
-    lines: list            # (axis, value, dist, dir)
     ball: tuple | None     # (dist, dir, dist_chg|None, dir_chg|None, close)
     players: list          # SeenPlayer
 
@@ -45,49 +53,52 @@ def _nums(s: str) -> list[float]:
     return out
 
 
+def _flag(item: tuple[str, str, str]) -> tuple | None:
+    pos = FLAGS.get(item[0])
+    try:
+        return None if pos is None else (pos, float(item[1]), float(item[2]))
+    except ValueError:
+        return None
+
+
 def parse_see(msg: str) -> See | None:
-    """Read a ``(see ...)`` message (short v6+ names; long v1-v5 names for flags, ball, players)."""
+    """Read a ``(see ...)`` message (short v6+ names; long v1-v5 names for flags, ball, players).
+
+    Objects with fewer than two values (low view quality) say too little and are skipped.
+    """
     m = _TIME.match(msg)
     if m is None:
         return None
-    flags, lines, players = [], [], []
+    start = m.end()
+    try:
+        flags = [(FLAGS[name], float(d), float(a)) for name, d, a in _FLAG.findall(msg, start)
+                 if name in FLAGS]
+    except ValueError:  # a malformed value: drop that flag only
+        flags = [f for f in map(_flag, _FLAG.findall(msg, start)) if f is not None]
+    players: list = []
     ball = None
-    for name, rest in _OBJ.findall(msg, m.end()):
-        v = _nums(rest)
-        if not v:
-            continue
+    for name, a, b, rest in _MOBILE.findall(msg, start):
         c = name[0]
-        if c == "f" or c == "g":
-            pos = FLAGS.get(name)
-            if pos is not None and len(v) >= 2:
-                flags.append((pos, v[0], v[1]))
-        elif c == "p" or c == "P":
-            parts = name.split()
-            if c == "P" or parts[0] in ("P", "Player"):
-                if len(v) >= 2:
-                    players.append(SeenPlayer(None, 0, v[0], v[1], None, None, None, True))
-                continue
-            team = parts[1].strip('"') if len(parts) > 1 else None
-            unum = int(parts[2]) if len(parts) > 2 and parts[2].isdigit() else 0
-            if len(v) < 2:
-                continue
-            full = unum and len(v) >= 4
-            players.append(SeenPlayer(team, unum, v[0], v[1], v[2] if full else None,
-                                      v[3] if full else None,
-                                      v[4] if unum and len(v) >= 5 else None, False))
-        elif c == "b" or c == "B":
-            if len(v) >= 2:
-                close = c == "B" or name == "Ball"
-                ball = (v[0], v[1], v[2] if len(v) >= 4 else None, v[3] if len(v) >= 4 else None,
-                        close)
-        elif c == "l":
-            key = name if name in LINES else "l " + name.split()[-1]
-            ln = LINES.get(key)
-            if ln is not None and len(v) >= 2:
-                lines.append((ln[0], ln[1], v[0], v[1]))
-        elif c == "F" or c == "G":
-            continue  # a close flag without its name says nothing about position
-    return See(int(m.group(1)), flags, lines, ball, players)
+        try:
+            if c == "p":
+                parts = name.split()
+                team = parts[1].strip('"') if len(parts) > 1 else None
+                unum = int(parts[2]) if len(parts) > 2 and parts[2].isdigit() else 0
+                v = _nums(rest) if unum else ()
+                full = len(v) >= 2
+                players.append(SeenPlayer(team, unum, float(a), float(b), v[0] if full else None,
+                                          v[1] if full else None, v[2] if len(v) >= 3 else None,
+                                          False))
+            elif c == "P":
+                players.append(SeenPlayer(None, 0, float(a), float(b), None, None, None, True))
+            else:
+                v = _nums(rest)
+                full = len(v) >= 2
+                ball = (float(a), float(b), v[0] if full else None, v[1] if full else None,
+                        c == "B" or name == "Ball")
+        except ValueError:  # a malformed value: the object is dropped
+            continue
+    return See(int(m.group(1)), flags, ball, players)
 
 
 class SenseBody(NamedTuple):
@@ -95,34 +106,31 @@ class SenseBody(NamedTuple):
     speed: float
     speed_dir: float      # relative to the head
     head_angle: float
-    counts: dict          # kick, dash, turn, turn_neck ... -> int
-    stamina: float
+    kick: int             # kick count (-1: not reported)
     effort: float
-    view_width: str
     ball_collision: bool  # (collision (ball)) since the previous sense_body (v12+)
 
 
 def parse_sense_body(msg: str) -> SenseBody | None:
     """Read a ``(sense_body ...)`` message of any version (missing items get neutral values)."""
+    m = _SB.match(msg)
+    if m is not None:
+        try:
+            t, effort, speed, sdir, head, kick = m.groups()
+            return SenseBody(int(t), float(speed), float(sdir), float(head), int(kick),
+                             float(effort), "(collision (ball)" in msg)
+        except ValueError:
+            pass
     m = _TIME.match(msg)
     if m is None:
         return None
     items = dict(_ITEM.findall(msg, m.end()))
     sp = items.get("speed", "0 0").split()
     st = items.get("stamina", "8000 1").split()
-    vm = items.get("view_mode", "high normal").split()
-    counts = {}
-    for k in ("kick", "dash", "turn", "turn_neck", "say", "change_view"):
-        if k in items:
-            try:
-                counts[k] = int(items[k])
-            except ValueError:
-                pass
     try:
         return SenseBody(int(m.group(1)), float(sp[0]), float(sp[1]) if len(sp) > 1 else 0.0,
-                         float(items.get("head_angle", "0")), counts, float(st[0]),
-                         float(st[1]) if len(st) > 1 else 1.0, vm[-1] if vm else "normal",
-                         "(collision (ball)" in msg)
+                         float(items.get("head_angle", "0")), int(items.get("kick", "-1")),
+                         float(st[1]) if len(st) > 1 else 1.0, "(collision (ball)" in msg)
     except (ValueError, IndexError):
         return None
 

@@ -166,7 +166,7 @@ class WorldModel:
         if abs(self.neck - sb.head_angle) >= 1.0:
             self.neck = sb.head_angle
         self.effort = sb.effort
-        kicks = sb.counts.get("kick", -1)
+        kicks = sb.kick
         if self._kick_sent and kicks == self._kick_count:
             self.ball.seen = NEVER  # the kick missed: the ball is not where I believed
         self._kick_sent = False
@@ -256,33 +256,33 @@ class WorldModel:
             self._update_obj(best, sp.dist, head + sp.dir, None, None, now, q)
 
     def _localize(self, s: See) -> None:
-        """Position and head direction from the seen flags (weighted 2-D Procrustes fit)."""
+        """Position and head direction from the seen flags (weighted 2-D Procrustes fit).
+
+        One pass: the centred sums of the fit come from the raw ones (sum w*conj(l)*f - W*conj(lc)*fc
+        and sum w*|l|^2 - W*|lc|^2), so no per-flag list is built.
+        """
         fl = s.flags
         if not fl:
             return
-        head_pred = self.body + self.neck
-        sw = 0.0
-        lc = 0j
-        fc = 0j
-        pts = []
+        cos, sin = math.cos, math.sin
+        sw = swd2 = 0.0
+        lc = fc = cross = 0j
         for pos, d, a in fl:
             w = 1.0 / (0.005 * d + 0.02) ** 2
-            lp = polar(d, a)
-            pts.append((w, lp, pos))
+            a *= DEG
+            lp = complex(d * cos(a), d * sin(a))
             sw += w
-            lc += w * lp
+            wl = w * lp
+            lc += wl
             fc += w * pos
+            cross += wl.conjugate() * pos
+            swd2 += w * d * d
         lc /= sw
         fc /= sw
-        head = head_pred
-        if len(pts) >= 2:
-            s_ = 0j
-            spread = 0.0
-            for w, lp, pos in pts:
-                dl = lp - lc
-                s_ += w * dl.conjugate() * (pos - fc)
-                spread += w * abs(dl) ** 2
-            if spread / sw > 4.0 and s_ != 0:
+        head = self.body + self.neck
+        if len(fl) >= 2:
+            s_ = cross - sw * lc.conjugate() * fc
+            if (swd2 - sw * (lc.real * lc.real + lc.imag * lc.imag)) / sw > 4.0 and s_ != 0:
                 head = angle_of(s_)
         obs = fc - polar(1.0, head) * lc
         var_obs = 1.0 / sw
