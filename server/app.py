@@ -445,11 +445,33 @@ class Server:
 
     def run_buffered(self) -> None:
         """Execute the datagrams buffered during a think phase, in the fixed order."""
+        logs = self.logs
+        if logs is not None and logs.rcl is None:
+            logs = None
+        world = self.world
+        execute = commands.execute
         for s in self.active:
-            if s.pending:
-                batch, s.pending = s.pending, []
+            if not s.pending:
+                continue
+            batch, s.pending = s.pending, []
+            if logs is not None:
                 for data in batch:
                     self._execute(s, data)
+                continue
+            # _execute's player branch without text logging (buffered datagrams are <= 8192
+            # bytes: longer ones were refused on receipt), once per datagram of every cycle
+            p = s.obj
+            for data in batch:
+                try:
+                    replies = execute(world, p, data)
+                    if replies:
+                        send = s.send
+                        for r in replies:
+                            send(r)
+                    if not p.enabled:
+                        self._drop(s)
+                except Exception as e:
+                    _log(f"server: error executing {data[:80]!r} from {s.kind} {s.addr}: {e!r}")
         for s in self._coach_sessions():
             if s.pending:
                 batch, s.pending = s.pending, []

@@ -42,23 +42,34 @@ def sense_body_message(world: World, p: Player) -> bytes:
 
 
 def _v14(world: World, p: Player, v: int) -> bytes:
-    """The common case (v14+, not pointing, no attentionto target) in one format operation."""
+    """The common case (v14+, not pointing, no attentionto target): the head in one format
+    operation; the tail (counters that rarely change, timers, collisions) reused from the last
+    message while its values are the same."""
     vx = p.vx
     vy = p.vy
     head = degrees(th(vx, vy) - radians(p.body) - radians(p.neck))
+    key = (p.say_count, p.turn_neck_count, p.catch_count, p.move_count, p.change_view_count,
+           p.arm_movable, p.pointto_count, p.attentionto_count, p.tackle_expires,
+           p.tackle_count, p.collided & 7, p.foul_expires, p.card, v, p.change_focus_count,
+           p.focus_dist, p.focus_dir)
+    if key == p.body_key:
+        tail = p.body_tail
+    else:
+        tail = (" (say %d) (turn_neck %d) (catch %d) (move %d) (change_view %d)%s"
+                " (arm (movable %d) (expires 0) (target 0 0) (count %d))"
+                " (focus (target none) (count %d)) (tackle (expires %d) (count %d))%s"
+                " (foul (charged %d) (card %s))%s)\0") % (
+            key[0], key[1], key[2], key[3], key[4],
+            (" (change_focus %d)" % p.change_focus_count) if v >= 18 else "",
+            key[5], key[6], key[7], key[8], key[9], _COLLISION[key[10]], key[11], key[12],
+            (" (focus_point %g %g)" % (p.focus_dist, p.focus_dir)) if v >= 18 else "")
+        p.body_key = key
+        p.body_tail = tail
     text = ("(sense_body %d (view_mode %s %s) (stamina %g %g %g) (speed %g %d) (head_angle %d)"
-            " (kick %d) (dash %d) (turn %d) (say %d) (turn_neck %d) (catch %d) (move %d)"
-            " (change_view %d)%s (arm (movable %d) (expires 0) (target 0 0) (count %d))"
-            " (focus (target none) (count %d)) (tackle (expires %d) (count %d))%s"
-            " (foul (charged %d) (card %s))%s)\0") % (
+            " (kick %d) (dash %d) (turn %d)%s") % (
         world.time, p.view_quality, p.view_width, p.stamina, p.effort, p.capacity,
         round(sqrt(vx * vx + vy * vy) / 0.01) * 0.01, int(_norm(head)),
-        int(radians(p.neck) * _RAD2DEG), p.kick_count, p.dash_count, p.turn_count, p.say_count,
-        p.turn_neck_count, p.catch_count, p.move_count, p.change_view_count,
-        (" (change_focus %d)" % p.change_focus_count) if v >= 18 else "",
-        p.arm_movable, p.pointto_count, p.attentionto_count, p.tackle_expires, p.tackle_count,
-        _COLLISION[p.collided & 7], p.foul_expires, p.card,
-        (" (focus_point %g %g)" % (p.focus_dist, p.focus_dir)) if v >= 18 else "")
+        int(radians(p.neck) * _RAD2DEG), p.kick_count, p.dash_count, p.turn_count, tail)
     return text.encode("latin-1")
 
 

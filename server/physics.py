@@ -245,7 +245,6 @@ def _inc(world: World, o) -> None:
         randp = sp.ball_rand
         decay = sp.ball_decay
         size = sp.ball_size
-        weight = sp.ball_weight
     else:
         pt = o.ptype
         max_a = sp.player_accel_max
@@ -258,7 +257,10 @@ def _inc(world: World, o) -> None:
         randp = o.randp
         decay = pt.player_decay
         size = pt.player_size
-        weight = sp.player_weight
+        o.body = o.body_next
+        o.neck = o.neck_next
+    vx = o.vx
+    vy = o.vy
     ax = o.ax
     ay = o.ay
     if ax or ay:
@@ -267,29 +269,43 @@ def _inc(world: World, o) -> None:
             f = max_a / t
             ax *= f
             ay *= f
-        o.vx += ax
-        o.vy += ay
-        t = sqrt(o.vx * o.vx + o.vy * o.vy)
+        vx += ax
+        vy += ay
+        t = sqrt(vx * vx + vy * vy)
         if t > max_s:
             f = max_s / t
-            o.vx *= f
-            o.vy *= f
-    if not is_ball:
-        o.body = o.body_next
-        o.neck = o.neck_next
+            vx *= f
+            vy *= f
     if randp > 0.0:
-        rng = world.rng_move
-        maxrnd = randp * sqrt(o.vx * o.vx + o.vy * o.vy)
-        r = rng.uniform(0.0, maxrnd)
-        a = rng.uniform(-pi, pi)
-        o.vx += r * cos(a)
-        o.vy += r * sin(a)
+        uniform = world.rng_move.uniform
+        r = uniform(0.0, randp * sqrt(vx * vx + vy * vy))
+        a = uniform(-pi, pi)
+        vx += r * cos(a)
+        vy += r * sin(a)
     if sp.wind_rand >= EPS:
-        _wind(world, o, weight)
-    _posts(world, o, size)
+        o.vx = vx
+        o.vy = vy
+        _wind(world, o, sp.ball_weight if is_ball else sp.player_weight)
+        vx = o.vx
+        vy = o.vy
+    x = o.x
+    nx = x + vx
+    rad = GOAL_POST_RADIUS + size
+    lo = (x if x < nx else nx) - rad - 1.0
+    hi = (nx if x < nx else x) + rad + 1.0
+    if (hi < -_POST_X or lo > _POST_X) or (lo > -_POST_X and hi < _POST_X):
+        # the whole segment stays clear of both goal lines' posts
+        o.x = nx
+        o.y += vy
+    else:
+        o.vx = vx
+        o.vy = vy
+        _posts(world, o, rad)
+        vx = o.vx
+        vy = o.vy
     o.ax = o.ay = 0.0
-    o.vx *= decay
-    o.vy *= decay
+    o.vx = vx * decay
+    o.vy = vy * decay
 
 
 def _wind(world: World, o, weight: float) -> None:
@@ -378,20 +394,11 @@ def _intersect(bx: float, by: float, ex: float, ey: float, cx: float, cy: float,
     return inter[0] + cx, inter[1] + cy
 
 
-def _posts(world: World, o, size: float) -> None:
-    """Goal-post handling and ``pos += vel`` (the tail of ``MPObject::_inc``)."""
+def _posts(world: World, o, rad: float) -> None:
+    """Goal-post handling and ``pos += vel`` (the tail of ``MPObject::_inc``) for an object
+    (radius + post radius ``rad``) whose move passes near a goal line."""
     sp = world.sp
-    rad = GOAL_POST_RADIUS + size
     cx, cy = _nearest_post(sp, o.x, o.y)
-    # Fast path: the whole segment stays clear of both goal lines' posts.
-    nx = o.x + o.vx
-    ny = o.y + o.vy
-    lo = (o.x if o.x < nx else nx) - rad - 1.0
-    hi = (nx if o.x < nx else o.x) + rad + 1.0
-    if (hi < -_POST_X or lo > _POST_X) or (lo > -_POST_X and hi < _POST_X):
-        o.x = nx
-        o.y = ny
-        return
     while True:
         dx = o.x - cx
         dy = o.y - cy

@@ -132,6 +132,9 @@ class Player:
     Noise: ``randp`` (movement/turn noise factor) and ``kick_rand``, set at init from the server
     parameters, the type and the team actuator factors.
 
+    ``body_key`` / ``body_tail``: the last sense_body tail and the values it was made of
+    (``server.body``; the tail rarely changes, so it is formatted only when they do).
+
     To set a body angle from outside a command (trainer move, catch), set ``body`` and
     ``body_next`` together.
     """
@@ -151,7 +154,7 @@ class Player:
         "arm_tx", "arm_ty", "goalie_moves", "card",
         "state", "collided", "main_action", "neck_done", "done",
         "dash_pending", "dash_lp", "dash_ld", "dash_rp", "dash_rd", "kick_cycles",
-        "arm_timer", "randp", "kick_rand",
+        "arm_timer", "randp", "kick_rand", "body_key", "body_tail",
     )
 
     def __init__(self, side: str, unum: int, ptype: "PlayerType") -> None:
@@ -197,6 +200,8 @@ class Player:
         self.arm_timer = 1 << 30
         self.randp = 0.0
         self.kick_rand = 0.0
+        self.body_key: tuple | None = None
+        self.body_tail = ""
 
     @property
     def kicked(self) -> bool:
