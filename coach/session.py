@@ -7,6 +7,8 @@ came from (rcssserver answers from a new per-client socket).
 
 from __future__ import annotations
 
+import re
+import select
 import socket
 import time
 from dataclasses import dataclass, field
@@ -33,9 +35,38 @@ class Seen:
     """team name -> [(unum, x, y, body degrees)]"""
 
 
+_SG_TIME = re.compile(rb"\(see_global (\d+) ")
+_SG_BALL = re.compile(rb"\(\(b\) ([^ ()]+) ([^ ()]+)")
+_SG_PLAYER = re.compile(rb'\(\(p "([^"()]*)" (\d+)(?: goalie)?\) ([^ ()]+) ([^ ()]+) [^ ()]+ [^ ()]+ ([^ ()]+)')
+"""A see_global's player: team, unum, x, y, (vx, vy skipped), body."""
+
+
 def parse_see_global(data: bytes) -> Seen | None:
-    """``(see_global T ((g r) ..) ((b) X Y VX VY) ((p "TEAM" UNUM [goalie]) X Y ...) ...)``,
-    read with the protocol package's parser; None if it is not one."""
+    """``(see_global T ((g r) ..) ((b) X Y VX VY) ((p "TEAM" UNUM [goalie]) X Y ...) ...)``;
+    None if it is not one.
+
+    It arrives every cycle, so the fields the coach uses (time, ball, players' positions and
+    bodies) are read with three scans; anything they do not fit goes through the protocol
+    package's parser.
+    """
+    m = _SG_TIME.match(data)
+    b = _SG_BALL.search(data) if m is not None else None
+    if b is not None:
+        try:
+            seen = Seen(int(m.group(1)), (float(b.group(1)), float(b.group(2))))
+            players = seen.players
+            for team, unum, x, y, body in _SG_PLAYER.findall(data, m.end()):
+                # + 0.0: a body of -0 is moved back as 0, as the protocol parser reads it
+                players.setdefault(team.decode("latin-1"), []).append(
+                    (int(unum), float(x), float(y), float(body) + 0.0))
+            return seen
+        except ValueError:
+            pass
+    return _parse_see_global_any(data)
+
+
+def _parse_see_global_any(data: bytes) -> Seen | None:
+    """The general reader (the protocol package's parser)."""
     try:
         sg = _parse_see_global(data)
     except (ProtocolError, ValueError):
@@ -63,27 +94,51 @@ def parse_team_names(data: bytes) -> dict[str, str] | None:
 
 
 class TrainerSession:
-    """A connected trainer.  ``recv`` returns one datagram (NUL stripped) or None on timeout."""
+    """A connected trainer.  ``recv`` returns one datagram (NUL stripped) or None on timeout.
+
+    The socket is non-blocking: a datagram already queued costs one read, and only an empty
+    queue waits (one poll), so the per-cycle see_global and (think) cost no timeout changes.
+    """
 
     def __init__(self, host: str, port: int) -> None:
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1" if host in ("127.0.0.1", "localhost") else "", 0))
+        self.sock.setblocking(False)
+        self._poll = select.poll()
+        self._poll.register(self.sock, select.POLLIN)
         self.server = (host, port)
         self.peer: tuple[str, int] | None = None
         self.sp = ServerParam()
         self.pending: list[bytes] = []
 
+    def _recvfrom(self, timeout: float) -> tuple[bytes, tuple] | None:
+        """One datagram and its sender, waiting up to ``timeout`` seconds; None if none came."""
+        try:
+            return self.sock.recvfrom(65536)
+        except BlockingIOError:
+            pass
+        except OSError:  # an ICMP error reported for an earlier send
+            return None
+        if not self._poll.poll(1000.0 * timeout):
+            return None
+        try:
+            return self.sock.recvfrom(65536)
+        except OSError:
+            return None
+
     def connect(self, timeout: float = 60.0, log=None) -> None:
         """Send ``(init (version 15))`` until ``(init ok)`` arrives; read the parameters."""
         deadline = time.monotonic() + timeout
-        self.sock.settimeout(0.5)
         last_error = ""
         while time.monotonic() < deadline:
-            self.sock.sendto(b"(init (version %d))\0" % VERSION, self.server)
             try:
-                data, addr = self.sock.recvfrom(65536)
-            except (socket.timeout, ConnectionRefusedError):
+                self.sock.sendto(b"(init (version %d))\0" % VERSION, self.server)
+            except OSError as e:
+                last_error = str(e)
+            got = self._recvfrom(0.5)
+            if got is None:
                 continue
+            data, addr = got
             text = data.rstrip(b"\0")
             if text == b"(init ok)":
                 self.peer = addr
@@ -115,15 +170,13 @@ class TrainerSession:
             except OSError:
                 pass
 
-    def recv(self, timeout: float | None = None) -> bytes | None:
+    def recv(self, timeout: float = 0.5) -> bytes | None:
         if self.pending:
             return self.pending.pop(0)
-        if timeout is not None:
-            self.sock.settimeout(timeout)
-        try:
-            data, addr = self.sock.recvfrom(65536)
-        except (socket.timeout, ConnectionRefusedError, ConnectionResetError):
+        got = self._recvfrom(timeout)
+        if got is None:
             return None
+        data, addr = got
         if self.peer is not None and addr != self.peer:
             return None
         end = data.find(b"\0")
