@@ -42,13 +42,18 @@ def _hook(world: World, name: str, *args) -> None:
             fn(world, *args)
 
 
-def _leg_dash(world: World, p: Player, leg: int, power: float, direction: float) -> None:
-    sp = world.sp
+def _dash_args(sp, power: float, direction: float) -> tuple[float, float]:
+    """One leg's dash power and direction, clamped and rounded to ``dash_angle_step``."""
     power = _clamp(power, sp.min_dash_power, sp.max_dash_power)
     direction = _clamp(direction, sp.min_dash_angle, sp.max_dash_angle)
     step = sp.dash_angle_step
     if step >= 1e-10:
         direction = step * round(direction / step)
+    return power, direction
+
+
+def _leg_dash(world: World, p: Player, leg: int, power: float, direction: float) -> None:
+    power, direction = _dash_args(world.sp, power, direction)
     if leg == 1:
         p.dash_lp, p.dash_ld = power, direction
     else:
@@ -60,8 +65,10 @@ def dash(world: World, p: Player, power: float, direction: float = 0.0) -> None:
     """Both legs dash alike; the effect is applied at the start of the next step."""
     if p.main_action:
         return
-    _leg_dash(world, p, 1, power, direction)
-    _leg_dash(world, p, 2, power, direction)
+    power, direction = _dash_args(world.sp, power, direction)
+    p.dash_lp = p.dash_rp = power
+    p.dash_ld = p.dash_rd = direction
+    p.dash_pending |= 3
     p.main_action = True
 
 
