@@ -104,7 +104,7 @@ def _omit(noisy: float, far: float, too_far: float, rng: Any) -> bool:
 
 _DIR_CHG_TEXT: dict[int, str] = {}
 _DIST_CHG_TEXT: dict[tuple[float, int], str] = {}
-_TEXT_CACHE_MAX = 1 << 12
+_TEXT_CACHE_MAX = 1 << 11
 """Entries of each text cache (emptied when full): a few hundred KB at most."""
 
 
