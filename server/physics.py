@@ -22,6 +22,7 @@ PITCH_LENGTH = 105.0
 PITCH_WIDTH = 68.0
 GOAL_POST_RADIUS = 0.06
 _POST_X = PITCH_LENGTH * 0.5 - GOAL_POST_RADIUS
+_TWO_PI = pi - -pi
 
 STOPPED_MODES = frozenset((
     "goal_l", "goal_r", "offside_l", "offside_r", "illegal_defense_l", "illegal_defense_r",
@@ -114,10 +115,7 @@ def step(world: World) -> None:
     else:
         world.stoppage += 1
 
-    for p in players:
-        if p.enabled:
-            _update_stamina(p, sp)
-            _update_capacity(p, sp)
+    _update_bodies(players, sp)
 
 
 def end_step(world: World) -> None:
@@ -277,9 +275,10 @@ def _inc(world: World, o) -> None:
             vx *= f
             vy *= f
     if randp > 0.0:
-        uniform = world.rng_move.uniform
-        r = uniform(0.0, randp * sqrt(vx * vx + vy * vy))
-        a = uniform(-pi, pi)
+        # rng.uniform(0, maxrnd) and rng.uniform(-pi, pi), spelt out (a + (b - a) * random())
+        rnd = world.rng_move.random
+        r = 0.0 + randp * sqrt(vx * vx + vy * vy) * rnd()
+        a = -pi + _TWO_PI * rnd()
         vx += r * cos(a)
         vy += r * sin(a)
     if sp.wind_rand >= EPS:
@@ -624,47 +623,59 @@ def _pair_positions(world: World, a, sa: float, b, sb: float, acc: dict) -> None
 # --- stamina ----------------------------------------------------------------------------------
 
 
-def _update_stamina(p: Player, sp) -> None:
-    """``Player::updateStamina`` (spec 4.5)."""
+def _update_bodies(players: list, sp) -> None:
+    """``Player::updateStamina`` (spec 4.5) and the hear capacities, for each enabled player."""
     smax = sp.stamina_max
-    s = p.stamina
-    pt = p.ptype
-    if s <= sp.recover_dec_thr * smax:
-        if p.recovery > sp.recover_min:
-            p.recovery -= sp.recover_dec
-        if p.recovery < sp.recover_min:
-            p.recovery = sp.recover_min
-    if s <= sp.effort_dec_thr * smax:
-        if p.effort > pt.effort_min:
-            p.effort -= sp.effort_dec
-        if p.effort < pt.effort_min:
-            p.effort = pt.effort_min
-    if s >= sp.effort_inc_thr * smax:
-        if p.effort < pt.effort_max:
-            p.effort += sp.effort_inc
-            if p.effort > pt.effort_max:
-                p.effort = pt.effort_max
-    inc = min(p.recovery * pt.stamina_inc_max, smax - s)
+    recover_thr = sp.recover_dec_thr * smax
+    recover_min = sp.recover_min
+    recover_dec = sp.recover_dec
+    effort_dec_thr = sp.effort_dec_thr * smax
+    effort_inc_thr = sp.effort_inc_thr * smax
+    effort_dec = sp.effort_dec
+    effort_inc = sp.effort_inc
     cap_on = sp.stamina_capacity >= 0.0
-    if cap_on and inc > p.capacity:
-        inc = p.capacity
-    s += inc
-    if s > smax:
-        s = smax
-    p.stamina = s
-    if cap_on:
-        p.capacity -= inc
-        if p.capacity < 0.0:
-            p.capacity = 0.0
-
-
-def _update_capacity(p: Player, sp) -> None:
-    hm = int(sp.hear_max)
-    p.hear_cap_our += sp.hear_inc
-    if p.hear_cap_our > hm:
-        p.hear_cap_our = sp.hear_max
-    p.hear_cap_opp += sp.hear_inc
-    if p.hear_cap_opp > hm:
-        p.hear_cap_opp = sp.hear_max
-    if p.catch_ban > 0:
-        p.catch_ban -= 1
+    hear_max = sp.hear_max
+    hm = int(hear_max)
+    hear_inc = sp.hear_inc
+    for p in players:
+        if not p.enabled:
+            continue
+        s = p.stamina
+        pt = p.ptype
+        if s <= recover_thr:
+            if p.recovery > recover_min:
+                p.recovery -= recover_dec
+            if p.recovery < recover_min:
+                p.recovery = recover_min
+        if s <= effort_dec_thr:
+            if p.effort > pt.effort_min:
+                p.effort -= effort_dec
+            if p.effort < pt.effort_min:
+                p.effort = pt.effort_min
+        if s >= effort_inc_thr:
+            if p.effort < pt.effort_max:
+                p.effort += effort_inc
+                if p.effort > pt.effort_max:
+                    p.effort = pt.effort_max
+        inc = p.recovery * pt.stamina_inc_max
+        if smax - s < inc:
+            inc = smax - s
+        if cap_on and inc > p.capacity:
+            inc = p.capacity
+        s += inc
+        if s > smax:
+            s = smax
+        p.stamina = s
+        if cap_on:
+            p.capacity -= inc
+            if p.capacity < 0.0:
+                p.capacity = 0.0
+        # hear capacities
+        p.hear_cap_our += hear_inc
+        if p.hear_cap_our > hm:
+            p.hear_cap_our = hear_max
+        p.hear_cap_opp += hear_inc
+        if p.hear_cap_opp > hm:
+            p.hear_cap_opp = hear_max
+        if p.catch_ban > 0:
+            p.catch_ban -= 1
