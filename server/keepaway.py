@@ -66,8 +66,11 @@ class KeepawayReferee:
             self._first_episode(world)
             return
         ball = (world.ball.x, world.ball.y)
-        keepers = [(p.x, p.y) for p in world.players if p.enabled and p.side == "l"]
-        takers = [(p.x, p.y) for p in world.players if p.enabled and p.side == "r"]
+        keepers: list = []
+        takers: list = []
+        for p in world.players:  # one pass, every cycle
+            if p.enabled:
+                (keepers if p.side == "l" else takers).append((p.x, p.y))
         code = self.judge.judge(ball, keepers, takers)
         if code is None:
             return
