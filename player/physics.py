@@ -85,11 +85,22 @@ def cycles_to_point(p: Params, table: DashTable, pos: complex, vel: complex,
 
 def first_intercept(p: Params, table: DashTable, path: list[complex], pos: complex, vel: complex,
                     body: float | None, reach: float) -> int | None:
-    """Earliest cycle t at which the player can be within ``reach`` of the ball's path[t]."""
+    """Earliest cycle t at which the player can be within ``reach`` of the ball's path[t].
+
+    Two cheap bounds skip most t before :func:`cycles_to_point`: running straight at full
+    speed, and the dashes alone (``cycles_to_point`` counts at least ``dashes_for(d)`` cycles,
+    which exceeds t exactly when d > cum[t]); neither skips a t that function would accept.
+    """
     vmax = p.player_speed_max
+    pos1 = pos + vel
+    cum = table.cum
+    last = len(cum) - 1
     for t, bp in enumerate(path):
-        if abs(bp - pos) - reach > vmax * (t + 1):
-            continue  # cheap pre-filter: unreachable even running straight at full speed
+        d0 = abs(bp - pos) - reach
+        if d0 > vmax * (t + 1):
+            continue  # unreachable even running straight at full speed
+        if d0 > 0.0 and t <= last and abs(bp - pos1) - reach > cum[t]:
+            continue  # more dashes than t (and not within reach already)
         if cycles_to_point(p, table, pos, vel, body, bp, reach) <= t:
             return t
     return None

@@ -36,22 +36,29 @@ class Mobile:
         self.unum = unum
 
 
-def _feasible(pred_rel: complex, dist: float, dirg: float, q: float) -> complex:
-    """Nearest point to ``pred_rel`` consistent with a quantised (dist, global dir) observation."""
-    lo = max(0.0, (dist - 0.05) * math.exp(-q / 2))
-    hi = (dist + 0.05) * math.exp(q / 2)
+_TURN_UP = complex(math.cos(0.5 * DEG), math.sin(0.5 * DEG))
+"""A rotation by +0.5 degrees (half the direction quantum of a see)."""
+
+
+def _feasible(pred_rel: complex, dist: float, e: complex, lo_f: float, hi_f: float) -> complex:
+    """Nearest point to ``pred_rel`` consistent with a quantised (dist, global dir) observation.
+
+    ``e`` is the unit vector of the observed direction, ``lo_f``/``hi_f`` the distance band's
+    factors exp(-q/2)/exp(q/2) for quantize step q.
+    """
+    lo = max(0.0, (dist - 0.05) * lo_f)
+    hi = (dist + 0.05) * hi_f
     d = abs(pred_rel)
-    obs = polar(dist, dirg)
+    obs = dist * e
     if d == 0.0 or abs(pred_rel - obs) > 2.0 * (hi - lo) + 0.05 * dist + 0.2:
         return obs
-    d = min(max(d, lo), hi)
-    a = angle_of(pred_rel)
-    da = norm_angle(a - dirg)
+    dc = min(max(d, lo), hi)
+    da = angle_of(pred_rel * e.conjugate())  # the prediction's direction from the observed one
     if da > 0.5:
-        a = dirg + 0.5
-    elif da < -0.5:
-        a = dirg - 0.5
-    return polar(d, a)
+        return dc * e * _TURN_UP
+    if da < -0.5:
+        return dc * e * _TURN_UP.conjugate()
+    return pred_rel * (dc / d)
 
 
 class WorldModel:
@@ -188,19 +195,22 @@ class WorldModel:
         self._localize(s)
         head = self.body + self.neck
         now = self.time
+        q = self.p.quantize_step
+        band = (math.exp(-q / 2), math.exp(q / 2))
         if s.ball is not None:
             dist, d, dchg, dirchg, _close = s.ball
-            self._update_obj(self.ball, dist, head + d, dchg, dirchg, now, self.p.quantize_step)
+            self._update_obj(self.ball, dist, head + d, dchg, dirchg, now, band)
         if s.players:
-            self._update_players(s.players, head, now)
+            self._update_players(s.players, head, now, band)
 
     def _update_obj(self, o: Mobile, dist: float, dirg: float, dchg, dirchg, now: int,
-                    q: float) -> None:
+                    band: tuple[float, float]) -> None:
         fresh = now - o.seen <= 3
-        rel = _feasible(o.pos - self.pos, dist, dirg, q) if fresh else polar(dist, dirg)
+        a = dirg * DEG
+        e = complex(math.cos(a), math.sin(a))
+        rel = _feasible(o.pos - self.pos, dist, e, *band) if fresh else dist * e
         newpos = self.pos + rel
         if dchg is not None:
-            e = polar(1.0, dirg)
             obs_v = self.vel + e * complex(dchg, dirchg * DEG * dist)
             if fresh:
                 tol = 0.012 * dist + 0.03
@@ -217,9 +227,8 @@ class WorldModel:
         o.pos = newpos
         o.seen = now
 
-    def _update_players(self, seen: list, head: float, now: int) -> None:
+    def _update_players(self, seen: list, head: float, now: int, band: tuple[float, float]) -> None:
         taken = set()
-        q = self.p.quantize_step
         pending = []
         for sp in seen:
             if sp.team is not None and sp.unum:
@@ -228,7 +237,7 @@ class WorldModel:
                 if o is None or (sp.team == self.team and sp.unum == self.unum):
                     continue
                 taken.add(id(o))
-                self._update_obj(o, sp.dist, head + sp.dir, sp.dist_chg, sp.dir_chg, now, q)
+                self._update_obj(o, sp.dist, head + sp.dir, sp.dist_chg, sp.dir_chg, now, band)
                 if sp.body is not None:
                     o.body = norm_angle(head + sp.body)
                     o.body_seen = now
@@ -253,7 +262,7 @@ class WorldModel:
             if best is None or (sp.team is None and bestd > 5.0):
                 continue
             taken.add(id(best))
-            self._update_obj(best, sp.dist, head + sp.dir, None, None, now, q)
+            self._update_obj(best, sp.dist, head + sp.dir, None, None, now, band)
 
     def _localize(self, s: See) -> None:
         """Position and head direction from the seen flags (weighted 2-D Procrustes fit).
