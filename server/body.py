@@ -14,7 +14,9 @@ from .world import COLLIDE_BALL, COLLIDE_PLAYER, COLLIDE_POST, Player, World
 
 
 _RAD2DEG = 180.0 / 3.141592653589793
-"""rcssserver keeps angles in radians: (int)(neck_rad * RAD2DEG) makes -30 deg print as -29."""
+"""rcssserver keeps angles in radians: (int)(neck_rad * RAD2DEG) makes -30 deg print as -29.
+``math.degrees(x)`` is ``x * _RAD2DEG`` and ``math.radians(x)`` is ``x * _DEG2RAD``, bit for bit."""
+_DEG2RAD = 3.141592653589793 / 180.0
 
 
 def _trunc_deg(a: float) -> int:
@@ -47,7 +49,8 @@ def _v14(world: World, p: Player, v: int) -> bytes:
     message while its values are the same."""
     vx = p.vx
     vy = p.vy
-    head = degrees(th(vx, vy) - radians(p.body) - radians(p.neck))
+    neck = p.neck * _DEG2RAD  # radians(), the same product
+    head = (th(vx, vy) - p.body * _DEG2RAD - neck) * _RAD2DEG  # degrees(): the same product
     key = (p.say_count, p.turn_neck_count, p.catch_count, p.move_count, p.change_view_count,
            p.arm_movable, p.pointto_count, p.attentionto_count, p.tackle_expires,
            p.tackle_count, p.collided & 7, p.foul_expires, p.card, v, p.change_focus_count,
@@ -69,7 +72,7 @@ def _v14(world: World, p: Player, v: int) -> bytes:
             " (kick %d) (dash %d) (turn %d)%s") % (
         world.time, p.view_quality, p.view_width, p.stamina, p.effort, p.capacity,
         round(sqrt(vx * vx + vy * vy) / 0.01) * 0.01, int(_norm(head)),
-        int(radians(p.neck) * _RAD2DEG), p.kick_count, p.dash_count, p.turn_count, tail)
+        int(neck * _RAD2DEG), p.kick_count, p.dash_count, p.turn_count, tail)
     return text.encode("latin-1")
 
 

@@ -23,6 +23,8 @@ PITCH_WIDTH = 68.0
 GOAL_POST_RADIUS = 0.06
 _POST_X = PITCH_LENGTH * 0.5 - GOAL_POST_RADIUS
 _TWO_PI = pi - -pi
+_DEG2RAD = pi / 180.0
+"""``math.radians(x)`` is ``x * (pi / 180)``: multiplying by this constant gives the same bits."""
 
 STOPPED_MODES = frozenset((
     "goal_l", "goal_r", "offside_l", "offside_r", "illegal_defense_l", "illegal_defense_r",
@@ -191,7 +193,10 @@ def _leg_accel(world: World, p: Player, leg_power: float, leg_dir: float,
                consumed: float) -> tuple[float, float]:
     sp = world.sp
     power = -consumed if leg_power < 0.0 else consumed * 2.0
-    power = min(max(power, sp.min_dash_power), sp.max_dash_power)
+    lo = sp.min_dash_power
+    power = lo if lo > power else power  # min(max(power, lo), hi), compared as min/max do
+    hi = sp.max_dash_power
+    power = hi if hi < power else power
     ad = abs(leg_dir)
     side_r = sp.side_dash_rate
     back_r = sp.back_dash_rate
@@ -199,12 +204,12 @@ def _leg_accel(world: World, p: Player, leg_power: float, leg_dir: float,
         rate = back_r - (back_r - side_r) * (1.0 - (ad - 90.0) / 90.0)
     else:
         rate = side_r + (1.0 - side_r) * (1.0 - ad / 90.0)
-    rate = min(max(rate, 0.0), 1.0)
+    rate = 0.0 if 0.0 > rate else 1.0 if 1.0 < rate else rate
     mag = abs(p.effort * power * rate * p.ptype.dash_power_rate)
     if p.y < 0.0:
         mag /= (sp.slowness_on_top_for_left_team if p.side == "l"
                 else sp.slowness_on_top_for_right_team)
-    ang = radians(p.body) + radians(leg_dir)
+    ang = p.body * _DEG2RAD + leg_dir * _DEG2RAD  # radians(), the same product
     if ang < -pi or ang > pi:
         ang = radians(norm_deg(p.body + leg_dir))
     ax = mag * cos(ang)

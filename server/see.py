@@ -428,6 +428,7 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
     oq = o.obj_q
     rnd = o.rnd
     obody, ohead = o.body, o.head
+    wrap = not (-PI <= obody <= PI and -PI <= ohead <= PI)
     ovx, ovy = o.vx, o.vy
     tfar, ttoo, ufar, utoo = o.team_far, o.team_too, o.unum_far, o.unum_too
     for q in world.players:
@@ -436,7 +437,19 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
         dx = q.x - px
         dy = q.y - py
         d = _sqrt(dx * dx + dy * dy)
-        ang = _rel_dir(o, dx, dy)
+        if wrap:
+            ang = _rel_dir(o, dx, dy)
+        else:  # _rel_dir without the fmod branches, which cannot trigger here (as in _flags)
+            ang = _atan2(dy, dx) - obody if (dx != 0.0 or dy != 0.0) else 0.0 - obody
+            if ang < -PI:
+                ang += TWO_PI
+            elif ang > PI:
+                ang -= TWO_PI
+            ang -= ohead
+            if ang < -PI:
+                ang += TWO_PI
+            elif ang > PI:
+                ang -= TWO_PI
         seen = -half < ang < half and d < pmax
         if not seen and d > near:
             continue
