@@ -90,17 +90,24 @@ def first_intercept(p: Params, table: DashTable, path: list[complex], pos: compl
     Two cheap bounds skip most t before :func:`cycles_to_point`: running straight at full
     speed, and the dashes alone (``cycles_to_point`` counts at least ``dashes_for(d)`` cycles,
     which exceeds t exactly when d > cum[t]); neither skips a t that function would accept.
+    The second is tried first, from the rolled-out position only: when it holds with a margin
+    of the speed, the ball is out of reach now as well (triangle inequality).
     """
     vmax = p.player_speed_max
     pos1 = pos + vel
+    speed = abs(vel)
     cum = table.cum
     last = len(cum) - 1
     for t, bp in enumerate(path):
+        if t <= last:
+            d1 = abs(bp - pos1) - reach
+            if d1 > cum[t] and d1 > speed:
+                continue  # more dashes than t, and not within reach now
         d0 = abs(bp - pos) - reach
         if d0 > vmax * (t + 1):
             continue  # unreachable even running straight at full speed
-        if d0 > 0.0 and t <= last and abs(bp - pos1) - reach > cum[t]:
-            continue  # more dashes than t (and not within reach already)
+        if d0 > 0.0 and t <= last and d1 > cum[t]:
+            continue
         if cycles_to_point(p, table, pos, vel, body, bp, reach) <= t:
             return t
     return None
