@@ -115,3 +115,19 @@ def test_stopped_player_keeps_its_number(start_server):
     assert newcomer == 3, lines
     assert waited < 5.0
     assert not any("disconnected" in line for line in lines)
+
+
+def test_held_inits_wait_one_whole_think_phase():
+    from server.roster import HeldInits
+    held = HeldInits()
+    a, b = ("127.0.0.1", 5001), ("127.0.0.1", 5002)
+    owing = [("127.0.0.1", "keepers")]
+    assert not held.hold(a, "takers", 19.0, False, 10, owing)       # no team-mate owing
+    assert not held.hold(("10.0.0.2", 9), "keepers", 19.0, False, 10, owing)  # other host
+    assert not held
+    assert held.hold(a, "keepers", 19.0, False, 10, owing)
+    assert held.hold(a, "keepers", 19.0, False, 11, [])  # a retry stays held, from step 10
+    assert held.hold(b, "keepers", 15.0, True, 11, owing)
+    assert held.due(10) == []                             # the think phase it arrived in
+    assert held.due(11) == [(a, "keepers", 19.0, False)]  # the next one ended
+    assert held.due(12) == [(b, "keepers", 15.0, True)] and not held
