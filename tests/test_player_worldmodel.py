@@ -189,3 +189,67 @@ def test_live_beliefs_against_fullstate(start_server, tmp_path):
     for errs, bound in ((ball_err, (0.06, 0.15)), (mate_err, (0.06, 0.15)), (opp_err, (0.08, 0.2))):
         med, p90 = _quantiles(errs)
         assert med <= bound[0] and p90 <= bound[1], (med, p90)
+
+
+# ---------------------------------------------------------------------------- fast readers
+from protocol.see import parse_see as _protocol_see  # noqa: E402
+from protocol.sense_body import parse_sense_body as _protocol_sense_body  # noqa: E402
+from player.landmarks import FLAGS  # noqa: E402
+
+
+def _captured(prefix: str) -> list[str]:
+    out = []
+    for name in ("see_scene_v15.txt", "player_v15.txt", "physics_norand_v15.txt"):
+        for line in (CONFORMANCE / name).read_text().splitlines():
+            i = line.find(prefix)
+            if i >= 0 and " < " in line[:i]:
+                out.append(line[i:])
+    return out
+
+
+def test_fast_see_reader_agrees_with_the_protocol_parser():
+    """Every captured see: the same flags, ball and players (values) as protocol.see reads."""
+    sees = _captured("(see ")
+    assert len(sees) > 300
+    for msg in sees:
+        mine = parse_see(msg)
+        ref = _protocol_see(msg.encode(), exact=True)
+        assert mine.time == ref.time
+        flags = [(FLAGS[o.name], o.dist, o.dir) for o in ref.objects
+                 if o.kind in "fg" and o.dist is not None]
+        assert mine.flags == flags, msg
+        balls = [o for o in ref.objects if o.kind in "bB" and o.dist is not None]
+        if balls:
+            b = balls[-1]
+            assert mine.ball == (b.dist, b.dir, b.dist_chg, b.dir_chg, b.close), msg
+        else:
+            assert mine.ball is None
+        players = [(o.team, o.unum, o.dist, o.dir, o.dist_chg, o.dir_chg,
+                    o.body if o.unum else None, o.close)
+                   for o in ref.objects if o.kind in "pP" and o.dist is not None]
+        assert [tuple(p) for p in mine.players] == players, msg
+
+
+def test_fast_sense_body_reader_agrees_with_the_protocol_parser():
+    bodies = _captured("(sense_body ")
+    assert len(bodies) > 300
+    for msg in bodies:
+        mine = parse_sense_body(msg)
+        ref = _protocol_sense_body(msg.encode())
+        assert (mine.time, mine.speed, mine.speed_dir, mine.head_angle, mine.kick, mine.effort) == \
+            (ref.time, ref.speed, ref.speed_dir, ref.head_angle, ref.kick, ref.effort), msg
+        assert mine.ball_collision == ("ball" in (ref.collision or "")), msg
+
+
+def test_fast_readers_drop_malformed_values():
+    """A malformed value drops its object (see) or the message (sense_body); nothing raises."""
+    s = parse_see('(see 3 ((f c) x 2) ((f zz) 1 2) ((f l t) 3 4) ((b) 1 y) ((p "a" 2) 1 2 q 4) '
+                  '((p) - -) ((l r) 1 2) ((F) 1 2) ((P) 1)')
+    assert s.time == 3 and s.ball is None
+    assert s.flags == [(FLAGS["f l t"], 3.0, 4.0)]
+    assert [(p.team, p.unum, p.dist, p.dir, p.dist_chg) for p in s.players] == [("a", 2, 1.0, 2.0, None)]
+    assert parse_see("(see x") is None and parse_see("") is None
+    assert parse_sense_body("(sense_body 1 (view_mode high normal) (stamina 8000 x 1) "
+                            "(speed a b) (head_angle 0) (kick 1))") is None
+    assert parse_sense_body("(sense_body 1 (kick z))") is None
+    assert parse_sense_body("(sense_body 7 (speed 0.5) (kick 2))")[:5] == (7, 0.5, 0.0, 0.0, 2)
