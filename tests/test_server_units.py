@@ -158,3 +158,44 @@ def test_long_junk_is_not_memoised():
     assert not any(len(k) > commands._CACHE_MAX_LEN for k in commands._CACHE)
     commands.execute(w, p, b"(turn 10)\0")
     assert b"(turn 10)\0" in commands._CACHE
+
+
+def test_ball_bounces_off_a_goal_post():
+    """A ball rolling along y = post centre into the post at (52.44, 7.07) stops at the post's
+    edge (post radius 0.06 + ball size 0.085), comes back by the rest of its move and keeps its
+    speed, reversed and decayed; far from the goal lines the plain move applies."""
+    w = _world(ball_rand=0.0)
+    b = w.ball
+    b.x, b.y, b.vx, b.vy = 52.0, 7.07, 1.0, 0.0
+    physics._inc(w, b)
+    edge = 52.44 - 0.145
+    assert b.x == pytest.approx(edge - (52.0 + 1.0 - edge), abs=1e-6)
+    assert b.y == pytest.approx(7.07, abs=1e-6)
+    assert (b.vx, b.vy) == (pytest.approx(-0.94), pytest.approx(0.0, abs=1e-9))
+    b.x, b.y, b.vx, b.vy = 10.0, 3.0, 1.0, 0.5
+    physics._inc(w, b)
+    assert (b.x, b.y, b.vx, b.vy) == (11.0, 3.5, 0.94, 0.47)
+
+
+def test_player_running_into_a_post_is_flagged():
+    w = _world(player_rand=0.0)
+    p = roster.add_player(w, "A", 15.0, False)
+    p.x, p.y, p.vx, p.vy = -52.0, -7.07, -0.8, 0.0
+    physics._inc(w, p)
+    assert p.collided & physics.COLLIDE_POST
+    assert ((p.x + 52.44) ** 2 + (p.y + 7.07) ** 2) ** 0.5 >= 0.06 + p.ptype.player_size - 1e-9
+
+
+def test_sense_body_tail_follows_the_counters():
+    """sense_body reuses its tail while the values in it stay the same, and only then."""
+    w = _world()
+    p = roster.add_player(w, "A", 15.0, False)
+    first = sense_body_message(w, p)
+    assert sense_body_message(w, p) == first
+    commands.execute(w, p, b"(turn_neck 10)(say hi)\0")
+    p.collided = physics.COLLIDE_BALL
+    text = sense_body_message(w, p).decode()
+    assert "(say 1) (turn_neck 1)" in text and "(collision (ball))" in text
+    p.collided = 0
+    p.tackle_expires = 3
+    assert "(tackle (expires 3) (count 0)) (collision none)" in sense_body_message(w, p).decode()
