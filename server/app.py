@@ -532,9 +532,22 @@ class Server:
 
     def synch_cycle(self) -> None:
         """Run buffered commands, the post-think ticks, the step and the pre-think events,
-        then send (think) (after rcssserver's 50 ms pause while time <= 0)."""
+        then send (think) (after rcssserver's 50 ms pause while time <= 0).  What the cycle
+        sends leaves at its end, client by client (``Session.hold``): each client's replies,
+        sense_body, see and (think) back to back, in their order, so that a client wakes about
+        once a cycle instead of once per kind of message."""
         if self.stopped is not None and self.stopped.is_set():
             return
+        burst = list(self.by_addr.values())
+        for s in burst:
+            s.hold()
+        try:
+            self._synch_cycle()
+        finally:
+            for s in burst:
+                s.release()
+
+    def _synch_cycle(self) -> None:
         self.thinking = False
         post: list[str] = []
         try:

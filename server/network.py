@@ -63,7 +63,9 @@ class Session(asyncio.DatagramProtocol):
     datagrams buffered for the next step in synchronous mode.  ``send(data)`` is the socket's
     own ``sendto`` once it is open (replies queued before that are flushed in order).
     ``count`` / ``allow`` / ``flooding`` / ``last_drop`` / ``dropped``: its datagram budget
-    (server.limits).
+    (server.limits).  ``hold()`` / ``release()``: between them ``send`` only queues (in
+    ``outbox``), so that a synchronous cycle's datagrams to one client leave back to back
+    after the cycle's work (the client wakes once, not once per kind of message).
     """
 
     def __init__(self, kind: str, obj: Any, addr, version: float,
@@ -84,6 +86,9 @@ class Session(asyncio.DatagramProtocol):
         self.transport: asyncio.DatagramTransport | None = None
         self._queue: list[bytes] = []
         self.send: Callable[[bytes], None] = self._queue.append
+        self.outbox: list[bytes] = []
+        self._hold = self.outbox.append
+        self._sendto: Callable[[bytes], None] | None = None
         self._on_datagram = on_datagram
         self._on_error = on_error
 
@@ -99,7 +104,7 @@ class Session(asyncio.DatagramProtocol):
         for data in self._queue:
             transport.sendto(data)
         self._queue.clear()
-        self.send = transport.sendto
+        self.send = self._sendto = transport.sendto
 
     def datagram_received(self, data: bytes, addr) -> None:  # type: ignore[override]
         self._on_datagram(self, data)
@@ -107,7 +112,26 @@ class Session(asyncio.DatagramProtocol):
     def error_received(self, exc: Exception) -> None:  # type: ignore[override]
         self._on_error(self, exc)
 
+    def hold(self) -> None:
+        """Queue what is sent from now on until ``release`` (an open, connected session)."""
+        if self.send is self._sendto and self._sendto is not None:
+            self.send = self._hold
+
+    def release(self) -> None:
+        """Send what ``hold`` queued, in order, and send directly again."""
+        if self.send is self._hold:
+            self.send = self._sendto
+        out = self.outbox
+        if out:
+            if self._sendto is not None and not self.closed:
+                sendto = self._sendto
+                for data in out:
+                    sendto(data)
+            out.clear()
+
     def close(self) -> None:
+        if not self.closed:
+            self.release()  # what was said before the close still leaves
         self.closed = True
         self.send = _drop
         if self.transport is not None:
