@@ -118,16 +118,23 @@ class Session(asyncio.DatagramProtocol):
             self.send = self._hold
 
     def release(self) -> None:
-        """Send what ``hold`` queued, in order, and send directly again."""
+        """Send what ``hold`` queued, in order, and send directly again.  A send can end the
+        session at once (uvloop reports ECONNREFUSED from inside ``sendto``: error_received ->
+        close -> release), so the queue is emptied first and the rest dropped once closed."""
         if self.send is self._hold:
             self.send = self._sendto
         out = self.outbox
-        if out:
-            if self._sendto is not None and not self.closed:
-                sendto = self._sendto
-                for data in out:
-                    sendto(data)
-            out.clear()
+        if not out:
+            return
+        batch = out[:]
+        out.clear()
+        sendto = self._sendto
+        if sendto is None:
+            return
+        for data in batch:
+            if self.closed:
+                return
+            sendto(data)
 
     def close(self) -> None:
         if not self.closed:

@@ -199,3 +199,38 @@ def test_sense_body_tail_follows_the_counters():
     p.collided = 0
     p.tackle_expires = 3
     assert "(tackle (expires 3) (count 0)) (collision none)" in sense_body_message(w, p).decode()
+
+
+def test_held_datagrams_to_a_dead_client_end_its_session_once():
+    """A synchronous cycle's datagrams are held and sent at its end; when the first send fails
+    at once (uvloop calls error_received from inside sendto for ECONNREFUSED), the session ends
+    once and the rest is dropped: no recursion through close -> release."""
+    from server.network import Session
+
+    errors = []
+
+    def on_error(s, exc):
+        errors.append(exc)
+        s.close()
+
+    class DeadTransport:
+        sent = 0
+
+        def sendto(self, data):
+            self.sent += 1
+            s.error_received(ConnectionRefusedError())
+
+        def close(self):
+            pass
+
+    s = Session("player", None, ("127.0.0.1", 9), 15.0, lambda *_: None, on_error)
+    t = DeadTransport()
+    s.connection_made(t)
+    s.hold()
+    for i in range(50):
+        s.send(b"(see %d)\0" % i)
+    assert t.sent == 0 and len(s.outbox) == 50
+    s.release()
+    assert t.sent == 1 and len(errors) == 1 and s.closed and not s.outbox
+    s.send(b"(think)\0")  # a closed session drops what it is given
+    assert t.sent == 1
