@@ -4,7 +4,8 @@ Synchronous mode: the server sends ``(think)`` once per cycle; the agent decides
 with its commands and ``(done)``.  Real-time mode: the agent acts once per cycle, as soon as the
 cycle's see has arrived or ``rt_wait`` seconds after the sense_body, whichever comes first.  A
 silent server is taken for a restarted one: the client sends ``(init ...)`` again (its world model
-is reset) until the server answers or ``give_up`` seconds pass.
+is reset) until the server answers or ``give_up`` seconds pass; a server that was only stalled
+answers that our session still exists (only_init_allowed_on_init_port), and the client goes on in it.
 """
 
 from __future__ import annotations
@@ -80,7 +81,7 @@ class Client:
         v = f"{self.version:g}"
         init = f"(init {self.team} (version {v}))"
         start = time.monotonic()
-        self.server = None
+        held, self.server = self.server, None
         while time.monotonic() - start < self.give_up:
             self.sock.sendto(init.encode("latin-1") + b"\0", self.addr)
             self.sock.settimeout(1.0)
@@ -105,6 +106,11 @@ class Client:
                     log(f"{self.team}: connected as {parts[1]} {parts[2]} (server port {src[1]})")
                     if self.on_connect:
                         self.on_connect()
+                    return True
+                if held is not None and text.startswith("(error only_init_allowed_on_init_port"):
+                    # The server was only stalled and still holds our session: carry on in it.
+                    self.server = held
+                    log(f"{self.team}: server back; still connected as {self.wm.side} {self.wm.unum}")
                     return True
                 if text.startswith("(error"):
                     raise SystemExit(f"{self.team}: server refused init: {text}")

@@ -63,6 +63,32 @@ def test_reconnects_after_server_restart_and_exits_on_sigint(tmp_path):
             _kill(s2)
 
 
+@pytest.mark.timeout(60)
+def test_a_stalled_server_keeps_its_client(tmp_path):
+    """A server stopped past the client's idle timeout still holds the session when it resumes:
+    the client's init draws only_init_allowed_on_init_port, and it carries on (it used to exit)."""
+    ports = free_udp_ports(3)
+    log = tmp_path / "taker.log"
+    srv = _server(ports, tmp_path / "s.log")
+    player = subprocess.Popen([sys.executable, "-m", "player.taker", "--port", str(ports[0])],
+                              cwd=ROOT, env=ENV, stdout=log.open("w"), stderr=subprocess.STDOUT,
+                              start_new_session=True)
+    try:
+        _wait_for(log, "connected as", 1, 20)
+        os.killpg(srv.pid, signal.SIGSTOP)
+        _wait_for(log, "reconnecting", 1, 15)          # silent for 5 s
+        os.killpg(srv.pid, signal.SIGCONT)
+        _wait_for(log, "still connected as", 1, 10)
+        time.sleep(1.0)
+        assert player.poll() is None, log.read_text()
+        assert log.read_text().count("connected as") == 2      # no new session was opened
+    finally:
+        if srv.poll() is None:
+            os.killpg(srv.pid, signal.SIGCONT)
+        _kill(player)
+        _kill(srv)
+
+
 @pytest.mark.timeout(30)
 def test_gives_up_without_a_server(tmp_path):
     port = free_udp_ports(1)[0]
