@@ -44,7 +44,13 @@ def coach_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
     return [sys.executable, "-m", "coach", "--keepers", str(args.keepers),
             "--takers", str(args.takers), "--field", f"{args.field:g}",
             "--log", str(run_dir / "keepaway.kwy"), "--host", client_host(args),
-            "--port", str(args.port + 1), "--seed", str(args.seed + 1)]
+            "--port", str(args.port + 1), "--seed", str(process_seed(args.seed, 1))]
+
+
+def process_seed(base: int, role: int) -> int:
+    """The seed of one process of a run: runs with adjacent base seeds (41, 42, ...) share no
+    process seed (base + role did: run 41's keeper 2 drew run 42's keeper 1's numbers)."""
+    return (base * 1_000_003 + role) % 2**31
 
 
 def weights_path(run_dir: Path, unum: int) -> Path:
@@ -55,7 +61,7 @@ def keeper_argv(args: argparse.Namespace, run_dir: Path, unum: int) -> list[str]
     argv = [sys.executable, "-m", "player.keeper", "--host", client_host(args),
             "--port", str(args.port), "--keepers", str(args.keepers),
             "--takers", str(args.takers), "--field", f"{args.field:g}",
-            "--policy", args.keeper_policy, "--seed", str(args.seed + 100 + unum)]
+            "--policy", args.keeper_policy, "--seed", str(process_seed(args.seed, 100 + unum))]
     if args.keeper_policy == "learned":
         argv += ["--weights", str(weights_path(run_dir, unum)),
                  "--learn" if args.learn and unum not in args.freeze_keepers else "--no-learn",
@@ -67,7 +73,7 @@ def taker_argv(args: argparse.Namespace, unum: int) -> list[str]:
     return [sys.executable, "-m", "player.taker", "--host", client_host(args),
             "--port", str(args.port), "--keepers", str(args.keepers),
             "--takers", str(args.takers), "--field", f"{args.field:g}",
-            "--policy", args.taker_policy, "--seed", str(args.seed + 200 + unum)]
+            "--policy", args.taker_policy, "--seed", str(process_seed(args.seed, 200 + unum))]
 
 
 def client_host(args: argparse.Namespace) -> str:

@@ -36,3 +36,17 @@ def test_freezing_needs_weights_and_existing_keepers():
         _args("--freeze-keepers", "4", "--load-weights", "/tmp/w")
     with pytest.raises(SystemExit):
         run_parser().parse_args(["--freeze-keepers", "a,b"])
+
+
+def test_runs_with_adjacent_seeds_share_no_process_seed(tmp_path):
+    from launch.commands import coach_argv, keeper_argv, taker_argv
+
+    def seeds(base):
+        a = _args("--seed", str(base))
+        argvs = [coach_argv(a, tmp_path)] + [keeper_argv(a, tmp_path, u) for u in (1, 2, 3)] \
+            + [taker_argv(a, u) for u in (1, 2)]
+        return [int(v[v.index("--seed") + 1]) for v in argvs]
+
+    s41, s42 = seeds(41), seeds(42)
+    assert len(set(s41)) == 6 and not set(s41) & set(s42)
+    assert seeds(41) == s41                                   # still reproducible
