@@ -60,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
         server.logs = Logs(server.world)
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGTERM, signal.SIGINT):
-            loop.add_signal_handler(sig, server.close)
+            loop.add_signal_handler(sig, server.stop)
         try:
             await server.start()
         except OSError as e:

@@ -107,6 +107,15 @@ class Server:
               f"online coach port {self.ports[2]} on {self.host} "
               f"({'synchronous' if self.synch else 'real-time'} mode)", flush=True)
 
+    def stop(self) -> None:
+        """The SIGTERM / SIGINT handler: close, and end run() even if closing fails, so that a
+        server whose launcher died (PR_SET_PDEATHSIG sends SIGTERM) cannot outlive it."""
+        try:
+            self.close()
+        finally:
+            if self.stopped is not None:
+                self.stopped.set()
+
     def close(self) -> None:
         """Close every socket and the logs (idempotent)."""
         if self._timeout is not None:

@@ -234,3 +234,25 @@ def test_held_datagrams_to_a_dead_client_end_its_session_once():
     assert t.sent == 1 and len(errors) == 1 and s.closed and not s.outbox
     s.send(b"(think)\0")  # a closed session drops what it is given
     assert t.sent == 1
+
+
+def test_a_failing_close_still_stops_the_server():
+    """SIGTERM runs Server.stop: even if closing a session raises, run() is told to end, so a
+    server whose launcher died cannot live on as an orphan (one did, while a close bug existed)."""
+    import asyncio
+
+    from server.app import Server
+
+    class Broken:
+        def close(self):
+            raise RecursionError("close -> release -> send -> close")
+
+    async def main():
+        server = Server(ServerParam(), PlayerParam(), seed=1)
+        server.stopped = asyncio.Event()
+        server.by_addr[(0, ("127.0.0.1", 9))] = Broken()
+        with pytest.raises(RecursionError):
+            server.stop()
+        return server.stopped.is_set()
+
+    assert asyncio.run(main())
