@@ -25,6 +25,12 @@ def _server(ports: list[int], log: Path) -> subprocess.Popen:
                             start_new_session=True)
 
 
+def _taker(port: int, log: Path) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "player.taker", "--port", str(port)],
+                            cwd=ROOT, env=ENV, stdout=log.open("w"), stderr=subprocess.STDOUT,
+                            start_new_session=True)
+
+
 def _wait_for(path: Path, text: str, count: int, timeout: float) -> None:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -45,9 +51,7 @@ def test_reconnects_after_server_restart_and_exits_on_sigint(tmp_path):
     ports = free_udp_ports(3)
     log = tmp_path / "taker.log"
     s1 = _server(ports, tmp_path / "s1.log")
-    player = subprocess.Popen([sys.executable, "-m", "player.taker", "--port", str(ports[0])],
-                              cwd=ROOT, env=ENV, stdout=log.open("w"), stderr=subprocess.STDOUT,
-                              start_new_session=True)
+    player = _taker(ports[0], log)
     s2 = None
     try:
         _wait_for(log, "connected as", 1, 20)
@@ -70,9 +74,7 @@ def test_a_stalled_server_keeps_its_client(tmp_path):
     ports = free_udp_ports(3)
     log = tmp_path / "taker.log"
     srv = _server(ports, tmp_path / "s.log")
-    player = subprocess.Popen([sys.executable, "-m", "player.taker", "--port", str(ports[0])],
-                              cwd=ROOT, env=ENV, stdout=log.open("w"), stderr=subprocess.STDOUT,
-                              start_new_session=True)
+    player = _taker(ports[0], log)
     try:
         _wait_for(log, "connected as", 1, 20)
         os.killpg(srv.pid, signal.SIGSTOP)
