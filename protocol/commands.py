@@ -542,6 +542,34 @@ _PARSERS = {
 }
 
 
+_FAST_CMD = re.compile(rb"\((turn_neck|turn|dash|kick|move|catch|done)((?: [-+]?[0-9]{1,12}(?:\.[0-9]{1,12})?){0,2})\)")
+"""One command of the form agents send nearly every cycle: a name, single spaces, plain numbers."""
+_FAST_CLASS = {(b"dash", 1): Dash, (b"dash", 2): Dash, (b"turn", 1): Turn, (b"turn_neck", 1): TurnNeck,
+               (b"kick", 2): Kick, (b"move", 2): Move, (b"catch", 1): Catch, (b"done", 0): Done}
+
+
+def _parse_fast(data: bytes) -> list | None:
+    """The commands of a datagram made only of :data:`_FAST_CMD` commands, else None.
+
+    Such text lexes to exactly these tokens (an integer token becomes float(int), a real
+    float(text)), so the result equals :func:`_parse_full`'s; anything else returns None and
+    takes the full lexer and grammar.  A player's datagram takes ~2 us here instead of ~10."""
+    out = []
+    pos, n = 0, len(data)
+    match = _FAST_CMD.match
+    while pos < n:
+        m = match(data, pos)
+        if m is None:
+            return None
+        args = m.group(2).split()
+        cls = _FAST_CLASS.get((m.group(1), len(args)))
+        if cls is None:
+            return None
+        out.append(cls(*[float(a) if b"." in a else float(int(a)) for a in args]))
+        pos = m.end()
+    return out or None
+
+
 def parse_commands(data: bytes) -> ParsedCommands:
     """Parse a player datagram (trailing NULs ignored) into commands, stopping at the first error."""
     end = data.find(b"\0")
@@ -549,6 +577,14 @@ def parse_commands(data: bytes) -> ParsedCommands:
         data = data[:end]
     if len(data) > MAX_DATAGRAM:
         return ParsedCommands([], "datagram too long", MAX_DATAGRAM)
+    fast = _parse_fast(data)
+    if fast is not None:
+        return ParsedCommands(fast)
+    return _parse_full(data)
+
+
+def _parse_full(data: bytes) -> ParsedCommands:
+    """rcssserver's lexer and grammar over ``data`` (NUL-free, at most MAX_DATAGRAM bytes)."""
     s = _Stream(data)
     out: list = []
     try:
@@ -625,4 +661,8 @@ def dash_direction(sp, direction: float) -> float:
 
 def is_finite(cmd: _Cmd) -> bool:
     """False when a numeric argument is inf/nan (rcssserver's atof would accept them; ignore such commands)."""
-    return all(math.isfinite(v) for v in msgspec.structs.astuple(cmd) if isinstance(v, float))
+    isfinite = math.isfinite
+    for v in msgspec.structs.astuple(cmd):
+        if v.__class__ is float and not isfinite(v):
+            return False
+    return True

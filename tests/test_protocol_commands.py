@@ -3,7 +3,8 @@
 from hypothesis import given, settings, strategies as st
 
 from protocol.commands import (
-    ChangeView, Dash, DashLegs, Kick, Say, Tackle, Turn, clamp, dash_direction, format_commands,
+    ChangeView, Dash, DashLegs, Done, Kick, Say, Tackle, Turn, TurnNeck, clamp, dash_direction,
+    format_commands,
     parse_commands,
 )
 from protocol.params import ServerParam
@@ -88,3 +89,49 @@ def test_connection_requests_format_as_captured() -> None:
     assert Init(None, 15).wire() == "(init (version 15))"
     assert Reconnect("Keepers", 2).wire() == "(reconnect Keepers 2)"
     assert parse_commands(b"(init Keepers (version 15))").error == "illegal_command_form"
+
+
+_NAMES = ["dash", "turn", "turn_neck", "kick", "move", "catch", "done", "say", "tackle", "dashx"]
+_NUMBERS = st.one_of(
+    st.integers(-10**14, 10**14).map(str),
+    st.floats(allow_nan=False, allow_infinity=False, width=32).map(lambda f: f"{f:.{abs(hash(f)) % 8}f}"),
+    st.sampled_from(["-0", "+0", "-0.0", "1.", ".5", "1e5", "5a", "+-1", "0x10", "00012", "9" * 20]),
+)
+_SEP = st.sampled_from([" ", " ", " ", "  ", "\t", ""])
+
+
+@st.composite
+def _near_fast_datagrams(draw) -> bytes:
+    """Datagrams in and just outside the fast path's form: its commands with 0-3 numbers and
+    odd spacing, number forms the fast path leaves to the lexer, junk between commands."""
+    parts = []
+    for _ in range(draw(st.integers(0, 4))):
+        args = "".join(draw(_SEP) + draw(_NUMBERS) for _ in range(draw(st.integers(0, 3))))
+        parts.append(f"({draw(st.sampled_from(_NAMES))}{args}{draw(st.sampled_from(['', '', ' ']))})")
+        parts.append(draw(st.sampled_from(["", "", "", " ", ")", "("])))
+    return "".join(parts).encode()
+
+
+@given(_near_fast_datagrams())
+@settings(max_examples=1500, deadline=None)
+def test_fast_path_equals_full_grammar(data: bytes) -> None:
+    """Whatever the fast path accepts, it parses exactly as rcssserver's lexer and grammar do
+    (same commands, same float values and signs); what it declines takes the full parser."""
+    from protocol.commands import _parse_fast, _parse_full
+
+    full = _parse_full(data)
+    fast = _parse_fast(data)
+    if fast is not None:
+        assert full.error is None
+        assert fast == full.commands
+        assert [repr(x) for x in fast] == [repr(x) for x in full.commands]  # -0.0 vs 0.0
+    assert parse_commands(data + b"\0") == full
+
+
+def test_fast_path_takes_agents_commands() -> None:
+    from protocol.commands import _parse_fast
+
+    assert _parse_fast(b"(dash 95.5)(turn_neck -32.1234)(done)") == [Dash(95.5), TurnNeck(-32.1234), Done()]
+    assert _parse_fast(b"(kick 100 -35)") == [Kick(100.0, -35.0)]
+    assert _parse_fast(b"(turn 5 6)") is None and _parse_fast(b"") is None
+    assert _parse_fast(b"(dash 1e5)") is None  # exponents: the full lexer
