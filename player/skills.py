@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from player.actions import Actions
-from player.geometry import angle_of, in_cone, norm_angle, polar
+from player.geometry import angle_of, norm_angle, polar
 from player.physics import (DashTable, ball_path, cycles_to_point, dash_power_to, first_intercept,
                             kick_rate, turn_moment)
 from player.worldmodel import Mobile, WorldModel
@@ -27,6 +27,7 @@ HOLD_MODES = ("code", "code60", "ring")
 HOLD_SPOTS = 18        # candidate ball spots round the body
 HOLD_MAX_SPEED = 1.0   # a faster ball could not be stopped next cycle
 HOLD_MOVE_COST = 0.1   # metres of opponent distance traded per metre of ball movement
+GRID_FRACTIONS = (0.15, 0.325, 0.5, 0.675, 0.85)  # GetOpen's grid lines, share of the region
 
 
 class Skills:
@@ -38,6 +39,8 @@ class Skills:
         self.table = DashTable(wm.p)
         self._path_time = -1
         self._path: list[complex] = []
+        self._reach: dict = {}  # intercept_time per player (None = me) for _path_time's cycle
+        self._grids: dict = {}
         self.search_sign = 1.0
         self.last_search = -100
         self.hold_mode = "code"
@@ -49,12 +52,19 @@ class Skills:
         if self._path_time != wm.time:
             self._path = ball_path(self.p, wm.ball.pos, wm.ball.vel, INTERCEPT_HORIZON)
             self._path_time = wm.time
+            self._reach.clear()
         return self._path
 
     def intercept_time(self, o: Mobile | None) -> int:
-        """Cycles ``o`` (None = me) needs to reach the rolling ball; 100 if not within the horizon."""
+        """Cycles ``o`` (None = me) needs to reach the rolling ball; 100 if not within the horizon.
+
+        Kept for the cycle with the ball path: a decision asks it for the same players again.
+        """
         wm = self.wm
         path = self.ball_path()
+        t = self._reach.get(o)
+        if t is not None:
+            return t
         reach = self.p.kickable_area
         if o is None:
             t = first_intercept(self.p, self.table, path, wm.pos, wm.vel, wm.body, reach)
@@ -62,7 +72,8 @@ class Skills:
             fresh = wm.time - o.body_seen <= 3
             t = first_intercept(self.p, self.table, path, o.pos, o.vel if fresh else 0j,
                                 o.body if fresh else None, reach)
-        return 100 if t is None else t
+        t = self._reach[o] = 100 if t is None else t
+        return t
 
     def fastest_teammate(self) -> tuple[Mobile | None, int]:
         """The teammate (None = me) who gets to the ball first, with its cycle count; ties -> lower unum."""
@@ -353,32 +364,58 @@ class Skills:
 
     # ------------------------------------------------------------------ positioning
     def get_open(self, act: Actions, origin: complex, region: tuple[float, float]) -> None:
-        """GetOpen: go to the least congested grid point of the region open for a pass from ``origin``."""
+        """GetOpen: go to the least congested grid point of the region open for a pass from ``origin``.
+
+        Congestion only grows as terms are added, so a point's sum stops once it reaches the best
+        so far; the pass-lane test (geometry.in_cone, written out) reuses each taker's offset
+        from the origin across the grid.
+        """
         wm = self.wm
-        length, width = region
         others = [o.pos for o in wm.usable_mates()]
         takers = [o.pos for o in wm.usable_opps()]
         others += takers
+        lanes = [(w, abs(w)) for w in (t - origin for t in takers)]
         best = 0j
         best_score = 1000.0
-        for fx in (0.15, 0.325, 0.5, 0.675, 0.85):
-            x = -length / 2 + length * fx
-            for fy in (0.15, 0.325, 0.5, 0.675, 0.85):
-                pt = complex(x, -width / 2 + width * fy)
-                score = 0.0
-                for q in others:
-                    d = abs(q - pt)
-                    if d > 0.0:
-                        score += 1.0 / d
-                if score >= best_score:
+        for pt in self._grid(region):
+            score = 0.0
+            for q in others:
+                d = abs(q - pt)
+                if d > 0.0:
+                    score += 1.0 / d
+                    if score >= best_score:
+                        break
+            if score >= best_score:
+                continue
+            d = pt - origin
+            ld = abs(d)
+            if ld != 0.0:
+                u = d / ld
+                ux, uy = u.real, u.imag
+                blocked = False
+                for w, lw in lanes:
+                    along = w.real * ux + w.imag * uy
+                    if (0.0 < along < ld and lw < ld
+                            and abs(w.imag * ux - w.real * uy) < CONE_RATIO * along):
+                        blocked = True
+                        break
+                if blocked:
                     continue
-                if any(in_cone(origin, pt, t, CONE_RATIO) for t in takers):
-                    continue
-                best, best_score = pt, score
+            best, best_score = pt, score
         if abs(best - wm.pos) < 1.5:
             self.turn_to_angle(act, angle_of(wm.ball.pos - wm.pos))
         else:
             self.move_to(act, best)
+
+    def _grid(self, region: tuple[float, float]) -> tuple[complex, ...]:
+        """GetOpen's 5 x 5 candidate points at 15-85 % of the region (computed once per region)."""
+        grid = self._grids.get(region)
+        if grid is None:
+            length, width = region
+            grid = self._grids[region] = tuple(
+                complex(-length / 2 + length * fx, -width / 2 + width * fy)
+                for fx in GRID_FRACTIONS for fy in GRID_FRACTIONS)
+        return grid
 
     def block_pass(self, act: Actions, k1: complex, kk: complex) -> None:
         """BlockPass(k): stand between the keeper with the ball and keeper k."""
