@@ -13,6 +13,7 @@ from __future__ import annotations
 import select
 import signal
 import socket
+import struct
 import sys
 import time
 from typing import Callable, Protocol
@@ -147,47 +148,57 @@ class Client:
     def _loop(self) -> bool:
         """Handle messages; True on (bye), False when the server fell silent.
 
-        The socket is non-blocking: a read that finds the queue empty is what answers a pending
-        (think), and only then does the loop block (one poll), so a burst of datagrams costs one
-        read each and no timeout changes.
+        The socket blocks, with the idle timeout as its kernel receive timeout (SO_RCVTIMEO), so
+        waiting for the next cycle is the read itself.  While a (think) is pending or a real-time
+        deadline runs, reads do not wait (MSG_DONTWAIT): a read that finds the queue empty is
+        what answers the (think), and only the deadline's wait is a poll.  A burst of datagrams
+        costs one read each.
         """
         sock = self.sock
-        sock.setblocking(False)
+        sock.setblocking(True)
+        idle = max(self.idle_timeout, 0.001)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVTIMEO,
+                        struct.pack("ll", int(idle), int(1e6 * (idle - int(idle)))))
         poll = select.poll()
         poll.register(sock, select.POLLIN)
         wait = poll.poll
-        idle_ms = 1000.0 * self.idle_timeout
+        recv = sock.recvfrom
+        dontwait = socket.MSG_DONTWAIT
+        monotonic = time.monotonic
         server = self.server
-        last = time.monotonic()
+        last = monotonic()
         while True:
             try:
-                data, src = sock.recvfrom(8192)
+                if self.think_pending or self.deadline is not None:
+                    data, src = recv(8192, dontwait)
+                else:
+                    data, src = recv(8192)
             except BlockingIOError:
                 if self.think_pending:  # the queue is drained: answer the latest think
                     self.think_pending = False
                     self._act(done=True)
                     continue
-                if self.deadline is None:
-                    if not wait(idle_ms) and time.monotonic() - last >= self.idle_timeout:
+                if self.deadline is None:  # the blocking read timed out
+                    if monotonic() - last >= self.idle_timeout:
                         return False
                     continue
-                left = self.deadline - time.monotonic()
+                left = self.deadline - monotonic()
                 if left <= 0.0 or not wait(1000.0 * left):
-                    if time.monotonic() >= self.deadline:
+                    if monotonic() >= self.deadline:
                         self._act()
-                    elif time.monotonic() - last >= self.idle_timeout:
+                    elif monotonic() - last >= self.idle_timeout:
                         return False
                 continue
             except OSError:
-                if time.monotonic() - last >= self.idle_timeout:
+                if monotonic() - last >= self.idle_timeout:
                     return False
                 time.sleep(0.01)
                 continue
             if src != server:  # anyone else's datagrams are dropped unread
-                if time.monotonic() - last >= self.idle_timeout:
+                if monotonic() - last >= self.idle_timeout:
                     return False
                 continue
-            last = time.monotonic()
+            last = monotonic()
             text = data.rstrip(b"\0").decode("latin-1")
             if self.record is not None:
                 self.record.write(text.replace("\n", " ") + "\n")
