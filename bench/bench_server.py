@@ -5,8 +5,9 @@
    ``(done)``.  We count simulated cycles per second and record, per cycle, the sizes of the
    datagrams each player received.
 2. The floor: a bare Python UDP loop that sends every player datagrams of exactly those sizes,
-   then ``(think)``, waits for the 5 ``(done)``s and repeats; nothing else.  The same client
-   process code talks to it.
+   then ``(think)``, waits for the 5 ``(done)``s and repeats; nothing else.  Like the server
+   (and rcssserver) it gives each client its own socket and waits on them with epoll, which is
+   what the protocol asks of any server.  The same client process code talks to it.
 
 Server and floor are measured in alternating rounds (the machine is shared, so load drifts);
 prints the medians of cycles/s, their ratio (target >= 50%), the CPU per cycle of both, the
@@ -20,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import select
 import selectors
 import signal
 import socket
@@ -107,32 +109,52 @@ def run_clients(port: int, seconds: float, warmup: float) -> dict:
 
 def run_floor(port: int, patterns_file: str) -> None:
     """A bare UDP loop: per cycle, datagrams of the recorded sizes to each player, (think),
-    then wait for every (done).  No parsing beyond spotting '(done'."""
+    then wait for every (done).  No parsing beyond spotting '(done'.
+
+    Each client gets its own socket, which sends its datagrams and reads its answers, and the
+    loop waits on all of them with epoll: that is the protocol's pattern (rcssserver answers
+    from a per-client port), so the floor pays what any server of this protocol must."""
     patterns = json.loads(Path(patterns_file).read_text())
-    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    sock.bind((HOST, port))
+    wellknown = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    wellknown.bind((HOST, port))
+    print("ready", flush=True)
+    socks: list[socket.socket] = []
     peers: list = []
     while len(peers) < N_PLAYERS:
-        data, addr = sock.recvfrom(65536)
+        data, addr = wellknown.recvfrom(65536)
         if addr not in peers:
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            s.bind((HOST, 0))
+            s.connect(addr)
+            s.setblocking(False)
+            s.send(b"(init l %d before_kick_off)\0" % (len(peers) + 1))
             peers.append(addr)
-            sock.sendto(b"(init l %d before_kick_off)\0" % len(peers), addr)
+            socks.append(s)
     blobs = [[[b"x" * (n - 1) + b"\0" for n in cyc[:-1]] for cyc in pat] for pat in patterns]
     think = b"(think)\0"
-    index = {a: i for i, a in enumerate(peers)}
+    ep = select.epoll()
+    for i, s in enumerate(socks):
+        ep.register(s.fileno(), select.EPOLLIN)
+    index = {s.fileno(): i for i, s in enumerate(socks)}
     k = 0
     while True:
-        for i, a in enumerate(peers):
+        for i, s in enumerate(socks):
             pat = blobs[i]
             for b in pat[k % len(pat)] if pat else ():
-                sock.sendto(b, a)
-            sock.sendto(think, a)
+                s.send(b)
+            s.send(think)
         k += 1
         waiting = set(range(N_PLAYERS))
         while waiting:
-            data, addr = sock.recvfrom(65536)
-            if b"(done" in data:
-                waiting.discard(index.get(addr, -1))
+            for fd, _ev in ep.poll():
+                s = socks[index[fd]]
+                while True:
+                    try:
+                        data = s.recv(65536)
+                    except BlockingIOError:
+                        break
+                    if b"(done" in data:
+                        waiting.discard(index[fd])
 
 
 # ------------------------------------------------------------------ the server's own work
@@ -237,9 +259,9 @@ def _server_round(env: dict, seconds: float) -> tuple[dict, int]:
 def _floor_round(env: dict, seconds: float, pfile: Path) -> dict:
     fport = _free_port()
     floor = subprocess.Popen([sys.executable, __file__, "--floor", str(fport), str(pfile)],
-                             env=env, start_new_session=True)
+                             env=env, stdout=subprocess.PIPE, start_new_session=True)
     try:
-        time.sleep(0.3)
+        floor.stdout.readline()  # "ready": bound (a client's init sent earlier would be lost)
         cpu0 = _cpu_s(floor.pid)
         res = _clients(fport, seconds, 1.0)
         res["cpu_per_cycle"] = (_cpu_s(floor.pid) - cpu0) / max(1, res["total_cycles"])

@@ -491,6 +491,18 @@ class Server:
     def step(self) -> list[tuple[int, str]]:
         """The simulation step and everything sent right after it; returns this cycle's
         remaining timed events (visual ticks, synch see, think) as (ms after the step, event)."""
+        events = self._advance()
+        for s in self.active:
+            if s.obj.enabled:
+                self._send_body(s)
+        for p in self.world.players:
+            p.collided = 0
+        self._deliver_hear()
+        return events
+
+    def _advance(self) -> list[tuple[int, str]]:
+        """The step itself, the monitors' show and the referee's messages; returns the
+        cycle's timed events."""
         world = self.world
         physics.step(world)
         self.steps += 1
@@ -504,20 +516,17 @@ class Server:
             self.logs.record(world)
         physics.end_step(world)
         self._flush_referee()
-        fs_l = world.sp.fullstate_l
-        fs_r = world.sp.fullstate_r
-        for s in self.active:
-            p = s.obj
-            if p.enabled:
-                s.send(sense_body_message(world, p))
-                if fs_l if p.side == "l" else fs_r:
-                    fs = fullstate_message(world, p)
-                    if fs:
-                        s.send(fs)
-        for p in world.players:
-            p.collided = 0
-        self._deliver_hear()
         return self.schedule[(self.steps - 1) % len(self.schedule)]
+
+    def _send_body(self, s: Session) -> None:
+        """A player's sense_body (and fullstate when that side gets one) after the step."""
+        world = self.world
+        p = s.obj
+        s.send(sense_body_message(world, p))
+        if world.sp.fullstate_l if p.side == "l" else world.sp.fullstate_r:
+            fs = fullstate_message(world, p)
+            if fs:
+                s.send(fs)
 
     def event(self, ev: str) -> None:
         """One timed event of a cycle: a non-synch visual tick or the synch-see moment."""
@@ -542,9 +551,10 @@ class Server:
     def synch_cycle(self) -> None:
         """Run buffered commands, the post-think ticks, the step and the pre-think events,
         then send (think) (after rcssserver's 50 ms pause while time <= 0).  What the cycle
-        sends leaves at its end, client by client (``Session.hold``): each client's replies,
-        sense_body, see and (think) back to back, in their order, so that a client wakes about
-        once a cycle instead of once per kind of message."""
+        sends a client leaves in one burst (``Session.hold``): its replies, sense_body, see and
+        (think) back to back, in their order, so that it wakes about once a cycle instead of
+        once per kind of message.  Usually each player's burst leaves as soon as it is composed
+        (``_pipelined``); otherwise, and for the coaches and monitors, at the cycle's end."""
         if self.stopped is not None and self.stopped.is_set():
             return
         burst = list(self.by_addr.values())
@@ -559,6 +569,7 @@ class Server:
     def _synch_cycle(self) -> None:
         self.thinking = False
         post: list[str] = []
+        pipelined = False
         try:
             if self.held:
                 for addr, team, version, goalie in self.held.due(self.steps):
@@ -567,35 +578,87 @@ class Server:
             self.run_buffered()
             for ev in self._post_think:
                 self.event(ev)
-            events = self.step()
-            pre = True
+            events = self._advance()
+            pre: list[str] = []
+            after = pre
             for _ms, ev in events:
                 if ev == "think":
-                    pre = False
-                elif pre:
-                    self.event(ev)
+                    after = post
                 else:
-                    post.append(ev)
+                    after.append(ev)
+            world = self.world
+            if (world.time > 0 and not (self.monitors and self.steps % 32 == 0)
+                    and not world.says and not world.coach_says):
+                self._pipelined(pre)
+                pipelined = True
+            else:
+                for s in self.active:
+                    if s.obj.enabled:
+                        self._send_body(s)
+                for p in world.players:
+                    p.collided = 0
+                self._deliver_hear()
+                for ev in pre:
+                    self.event(ev)
         except Exception as e:  # keep the cycle going whatever a module raised
             _log(f"server: error in step {self.world.time}: {e!r}")
         self._post_think = post
-        if self.world.time <= 0:
+        if pipelined:
+            self._await_thinkers()
+        elif self.world.time <= 0:
             self.loop.call_later(0.05, self.send_think)
         elif self.monitors and self.steps % 32 == 0:
             self.loop.call_later(0.02, self.send_think)
         else:
             self.send_think()
 
+    def _pipelined(self, pre: list[str]) -> None:
+        """The cycle's messages client by client: each player's sense_body, its sees of the
+        pre-think events and (think), then its datagrams leave at once, so that it thinks
+        while the server composes the next players' sees (the second core is not left idle
+        while the server works).  The see noise is drawn client by client, in index order."""
+        world = self.world
+        rng = world.rng_see
+        due = see_timing.visual_due
+        see_message = see.see_message
+        for s in self.active:
+            p = s.obj
+            if p.enabled:
+                self._send_body(s)
+                for ev in pre:
+                    if p.synch_see == (ev == "synch_see") and due(p):
+                        s.send(see_message(world, p, rng))
+                s.send(THINK)
+            s.release()
+        for p in world.players:
+            p.collided = 0
+        for ev in pre:
+            if ev == "synch_see":
+                self.send_see_global()
+        for s in self._coach_sessions():
+            if s.obj.eye:
+                s.send(THINK)
+
     def send_think(self) -> None:
         if self.stopped is not None and self.stopped.is_set():
             return
+        for s in self._thinkers():
+            s.send(THINK)
+        self._await_thinkers()
+
+    def _thinkers(self) -> set[Session]:
+        """Who gets (think) and must answer (done): enabled players and coaches with eye on."""
         awaiting = {s for s in self.active if s.obj.enabled}
         for s in self._coach_sessions():
             if s.obj.eye:
                 awaiting.add(s)
-        for s in awaiting:
-            s.send(THINK)
-        self.awaiting = awaiting - self.done
+        return awaiting
+
+    def _await_thinkers(self) -> None:
+        """(think) has gone out: wait for every (done), with the missed-cycle timeout."""
+        if self.stopped is not None and self.stopped.is_set():
+            return
+        self.awaiting = self._thinkers() - self.done
         self.thinking = True
         if not self.awaiting:
             # Nobody to wait for: go on, but at most 100 cycles/s so that an empty server does

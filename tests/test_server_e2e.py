@@ -285,3 +285,51 @@ def test_monitor_and_online_coach_sessions(start_server, client_factory):
     oc2.send_init("(init Keepers (version 15))")
     msg, port = oc2.recv()
     assert msg == "(init l ok)" and port != s.olcoach_port
+
+
+def test_synchronous_cycle_order_per_client(start_server, client_factory):
+    """Whichever path sends a cycle (each player's burst as soon as it is composed, or all at
+    the cycle's end), every client gets, per cycle: its sense_body, then its see of that
+    cycle (2 cycles in 3 at normal view), then (think), and that sense_body already shows the
+    command answered to the previous (think); the trainer gets its see_global, then (think)."""
+    s = start_server("server::synch_mode=true", "server::coach=true", *NOISE_OFF)
+    t = client_factory(s.coach_port)
+    _trainer(t)
+    players = [client_factory(s.port) for _ in range(3)]
+    for i, c in enumerate(players):
+        _join(c, "A" if i < 2 else "B")
+    t.send("(change_mode play_on)")
+    t.send("(eye on)")
+    sees = {id(c): 0 for c in players}
+    turns = {id(c): 0 for c in players}
+    globals_ = 0
+    for _ in range(30):
+        for c in players:
+            kinds = []
+            body = ""
+            while True:
+                m, _p = c.recv()
+                if m == "(think)":
+                    break
+                k = re.match(r"\((sense_body|see) (\d+)", m)
+                if k:
+                    kinds.append((k.group(1), int(k.group(2))))
+                    if k.group(1) == "sense_body":
+                        body = m
+            if kinds and kinds[0][1] > 0:  # after kick-off: one step per think round
+                assert kinds[0][0] == "sense_body", kinds
+                assert all(k == "see" and n == kinds[0][1] for k, n in kinds[1:]), kinds
+                assert len(kinds) <= 2, kinds
+                assert f"(turn {turns[id(c)]})" in body, (turns[id(c)], body)
+                sees[id(c)] += len(kinds) - 1
+            c.send("(turn 10)(done)")
+            turns[id(c)] += 1
+        while True:
+            m, _p = t.recv()
+            if m.startswith("(see_global"):
+                globals_ += 1
+            if m == "(think)":
+                break
+        t.send("(done)")
+    assert all(15 <= n <= 22 for n in sees.values()), sees
+    assert globals_ >= 28
