@@ -24,11 +24,12 @@ def kick_rate(p: Params, ball_rel: complex, body: float) -> float:
 def ball_path(p: Params, pos: complex, vel: complex, n: int) -> list[complex]:
     """Ball positions after 0..n cycles with no kicks (decay only)."""
     out = [pos]
+    append = out.append
     decay = p.ball_decay
     for _ in range(n):
         pos += vel
         vel *= decay
-        out.append(pos)
+        append(pos)
     return out
 
 

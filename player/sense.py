@@ -44,6 +44,10 @@ class See(NamedTuple):
 
 
 def _nums(s: str) -> list[float]:
+    try:
+        return [float(tok) for tok in s.split()]
+    except ValueError:
+        pass
     out = []
     for tok in s.split():
         try:
@@ -70,9 +74,10 @@ def parse_see(msg: str) -> See | None:
     if m is None:
         return None
     start = m.end()
+    known = FLAGS.get
     try:
-        flags = [(FLAGS[name], float(d), float(a)) for name, d, a in _FLAG.findall(msg, start)
-                 if name in FLAGS]
+        flags = [(pos, float(d), float(a)) for name, d, a in _FLAG.findall(msg, start)
+                 if (pos := known(name)) is not None]
     except ValueError:  # a malformed value: drop that flag only
         flags = [f for f in map(_flag, _FLAG.findall(msg, start)) if f is not None]
     players: list = []

@@ -55,8 +55,9 @@ class Skills:
             self._reach.clear()
         return self._path
 
-    def intercept_time(self, o: Mobile | None) -> int:
-        """Cycles ``o`` (None = me) needs to reach the rolling ball; 100 if not within the horizon.
+    def intercept_time(self, o: Mobile | None, limit: int = INTERCEPT_HORIZON) -> int:
+        """Cycles ``o`` (None = me) needs to reach the rolling ball; 100 if not within the horizon
+        (or, when only faster ones matter, not within ``limit`` cycles).
 
         Kept for the cycle with the ball path: a decision asks it for the same players again.
         """
@@ -65,6 +66,8 @@ class Skills:
         t = self._reach.get(o)
         if t is not None:
             return t
+        if limit + 1 < len(path):
+            path = path[:limit + 1]
         reach = self.p.kickable_area
         if o is None:
             t = first_intercept(self.p, self.table, path, wm.pos, wm.vel, wm.body, reach)
@@ -72,16 +75,23 @@ class Skills:
             fresh = wm.time - o.body_seen <= 3
             t = first_intercept(self.p, self.table, path, o.pos, o.vel if fresh else 0j,
                                 o.body if fresh else None, reach)
-        t = self._reach[o] = 100 if t is None else t
+        if t is None:
+            if limit < INTERCEPT_HORIZON:
+                return 100  # not known beyond the limit: nothing to keep
+            t = 100
+        self._reach[o] = t
         return t
 
     def fastest_teammate(self) -> tuple[Mobile | None, int]:
-        """The teammate (None = me) who gets to the ball first, with its cycle count; ties -> lower unum."""
+        """The teammate (None = me) who gets to the ball first, with its cycle count; ties -> lower unum.
+
+        A teammate's scan stops at the best time so far: a later one could not win.
+        """
         wm = self.wm
         best: Mobile | None = None
         best_t = self.intercept_time(None)
         for o in wm.usable_mates():
-            t = self.intercept_time(o)
+            t = self.intercept_time(o, best_t)
             if t < best_t or (t == best_t and o.unum < wm.unum):
                 best, best_t = o, t
         return best, best_t

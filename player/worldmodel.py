@@ -61,6 +61,10 @@ def _feasible(pred_rel: complex, dist: float, e: complex, lo_f: float, hi_f: flo
     return pred_rel * (dc / d)
 
 
+_TRIG = {float(a): (math.cos(a * DEG), math.sin(a * DEG)) for a in range(-180, 181) if a}
+"""cos and sin of the whole-degree directions a see reports (0 left out: -0.0 keeps its sign)."""
+
+
 class WorldModel:
     """Belief state of one player; updated from parsed messages, queried by skills and agents."""
 
@@ -82,6 +86,7 @@ class WorldModel:
         self.ball = Mobile()
         self.mates = {u: Mobile(u) for u in range(1, n_mates + 1)}
         self.opps = {u: Mobile(u) for u in range(1, n_opps + 1)}
+        self._players = (*self.mates.values(), *self.opps.values())
         self.new_episode = False
         self.play_on = False
         self.last_see = NEVER
@@ -119,37 +124,36 @@ class WorldModel:
     # ------------------------------------------------------------------ prediction
     def _advance(self, cycles: int) -> None:
         p = self.p
-        for i in range(cycles):
-            if i == 0:
-                if self._turn:
-                    self.body = norm_angle(self.body + self._turn / (1.0 + p.inertia_moment * abs(self.vel)))
-                if self._neck:
-                    self.neck = max(p.minneckang, min(p.maxneckang, self.neck + self._neck))
-                if self._dash is not None:
-                    power, ddir = self._dash
-                    rate = 1.0 if ddir == 0 else (0.7 if abs(ddir) >= 180 else 0.4)
-                    self.vel = apply_dash(p, self.vel, self.body + ddir, power * rate, self.effort)
-                if self._kick:
-                    acc = self._kick
-                    if abs(acc) > p.ball_accel_max:
-                        acc *= p.ball_accel_max / abs(acc)
-                    v = self.ball.vel + acc
-                    if abs(v) > p.ball_speed_max:
-                        v *= p.ball_speed_max / abs(v)
-                    self.ball.vel = v
+        if cycles > 0:  # my commands act in the first cycle
+            if self._turn:
+                self.body = norm_angle(self.body + self._turn / (1.0 + p.inertia_moment * abs(self.vel)))
+            if self._neck:
+                self.neck = max(p.minneckang, min(p.maxneckang, self.neck + self._neck))
+            if self._dash is not None:
+                power, ddir = self._dash
+                rate = 1.0 if ddir == 0 else (0.7 if abs(ddir) >= 180 else 0.4)
+                self.vel = apply_dash(p, self.vel, self.body + ddir, power * rate, self.effort)
+            if self._kick:
+                acc = self._kick
+                if abs(acc) > p.ball_accel_max:
+                    acc *= p.ball_accel_max / abs(acc)
+                v = self.ball.vel + acc
+                if abs(v) > p.ball_speed_max:
+                    v *= p.ball_speed_max / abs(v)
+                self.ball.vel = v
+        player_decay = p.player_decay
+        ball_decay = p.ball_decay
+        b = self.ball
+        for _ in range(cycles):
             self.pos += self.vel
-            self.vel *= p.player_decay
+            self.vel *= player_decay
             self.pos_var += 0.003 + (0.1 * abs(self.vel)) ** 2
-            b = self.ball
             b.pos += b.vel
-            b.vel *= p.ball_decay
+            b.vel *= ball_decay
             self._collide(b)
-            for o in self.mates.values():
+            for o in self._players:
                 o.pos += o.vel
-                o.vel *= p.player_decay
-            for o in self.opps.values():
-                o.pos += o.vel
-                o.vel *= p.player_decay
+                o.vel *= player_decay
         self._dash = None
         self._turn = self._neck = 0.0
         self._kick = 0j
@@ -274,12 +278,16 @@ class WorldModel:
         if not fl:
             return
         cos, sin = math.cos, math.sin
+        trig = _TRIG.get
         sw = swd2 = 0.0
         lc = fc = cross = 0j
         for pos, d, a in fl:
             w = 1.0 / (0.005 * d + 0.02) ** 2
-            a *= DEG
-            lp = complex(d * cos(a), d * sin(a))
+            cs = trig(a)
+            if cs is None:
+                a *= DEG
+                cs = cos(a), sin(a)
+            lp = complex(d * cs[0], d * cs[1])
             sw += w
             wl = w * lp
             lc += wl
@@ -317,7 +325,7 @@ class WorldModel:
         self.new_episode = True
         self.ball.seen = NEVER
         self.ball.vel = 0j
-        for o in (*self.mates.values(), *self.opps.values()):
+        for o in self._players:
             o.seen = NEVER
             o.body_seen = NEVER
             o.vel = 0j
@@ -337,7 +345,9 @@ class WorldModel:
                 and abs(self.ball.pos - self.pos) < self.p.kickable_area)
 
     def usable_mates(self) -> list[Mobile]:
-        return [o for o in self.mates.values() if o.unum != self.unum and self.player_ok(o)]
+        now, age, me = self.time, self.player_age, self.unum  # player_ok, written out
+        return [o for o in self.mates.values() if o.unum != me and now - o.seen <= age]
 
     def usable_opps(self) -> list[Mobile]:
-        return [o for o in self.opps.values() if self.player_ok(o)]
+        now, age = self.time, self.player_age
+        return [o for o in self.opps.values() if now - o.seen <= age]
