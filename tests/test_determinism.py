@@ -1,0 +1,197 @@
+"""Same seed, same clients, synchronous mode: the same game to the bit, whatever the start-up.
+
+Before the first kick-off the server steps every 50 ms while clients connect, so how many steps
+pass then, and in which of them each client connects and first turns, depends on process
+start-up timing.  None of it may reach the game.  The in-process tests drive ``Server`` cycle
+by cycle with stub clients (no sockets); the end-to-end test runs ``python -m launch`` twice with
+one keeper started late by different delays and compares the ``.kwy`` and the game logs.
+
+The tests marked xfail fail on the current tree (docs/determinism.md gives the evidence and the
+fix: the visual timer's phase and the right team's initial body angle depend on start-up
+timing); remove the markers together with the fix.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from launch.ports import free_base_port
+from protocol.params import PlayerParam, ServerParam
+from server import roster
+from server.app import Server
+
+ROOT = Path(__file__).resolve().parent.parent
+FIX_PENDING = "start-up timing reaches the game: see docs/determinism.md (fix pending)"
+
+
+class _Loop:
+    """Just enough of an event loop for ``Server._synch_cycle``: delayed calls run at once,
+    the missed-cycle watchdog never fires."""
+
+    def time(self) -> float:
+        return 0.0
+
+    def call_later(self, _delay: float, fn, *args):
+        fn(*args)
+
+    def call_at(self, _when: float, _fn, *_args):
+        return None
+
+
+class _Client:
+    """A player session stand-in: collects what the server sends, queues commands."""
+
+    kind = "player"
+
+    def __init__(self, obj, addr) -> None:
+        self.obj = obj
+        self.addr = addr
+        self.pending: list[bytes] = []
+        self.got: list[bytes] = []
+
+    def send(self, data: bytes) -> None:
+        self.got.append(data)
+
+
+def _game(pre_kickoff: int, taker_joins: int, taker_turn_delay: int, cycles: int = 40,
+          seed: int = 7):
+    """Everything the two stub players receive from the kick-off on.
+
+    A keeper connects at step 0, a taker after ``taker_joins`` steps and sends ``(turn 60)``
+    ``taker_turn_delay`` steps after connecting (0: in its connect cycle); each sends
+    ``(turn 60)`` once before kick-off, as our players do, then dashes every cycle.  Kick-off
+    after ``pre_kickoff`` steps."""
+    sp = ServerParam(synch_mode=True)
+    server = Server(sp, PlayerParam(), seed=seed)
+    server.loop = _Loop()
+    clients: list[_Client] = []
+
+    def join(team: str) -> _Client:
+        p = roster.add_player(server.world, team, 15.0, False)
+        c = _Client(p, ("127.0.0.1", 40000 + p.index))
+        server.player_sessions[p.index] = c
+        server._rebuild_active()
+        clients.append(c)
+        return c
+
+    keeper = join("keepers")
+    keeper.pending.append(b"(turn 60)\0")
+    taker = None
+    for step in range(pre_kickoff):
+        if step == taker_joins:
+            taker = join("takers")
+        if taker is not None and step == taker_joins + taker_turn_delay:
+            taker.pending.append(b"(turn 60)\0")
+        server._synch_cycle()
+    assert taker is not None
+    server.world.change_play_mode("play_on")  # the trainer's (change_mode play_on)
+    for c in clients:
+        c.got.clear()
+    for _ in range(cycles):
+        for c in clients:
+            c.pending.append(b"(dash 60)(turn_neck 30)\0")
+        server._synch_cycle()
+    return [c.got for c in clients]
+
+
+def test_same_start_gives_the_same_messages():
+    a = _game(pre_kickoff=12, taker_joins=5, taker_turn_delay=0)
+    b = _game(pre_kickoff=12, taker_joins=5, taker_turn_delay=0)
+    assert a == b
+    assert sum(m.startswith(b"(see ") for m in a[0]) > 10  # the game was played and seen
+
+
+@pytest.mark.xfail(strict=True, reason=FIX_PENDING)
+def test_messages_do_not_depend_on_the_steps_before_kick_off():
+    base = _game(pre_kickoff=12, taker_joins=5, taker_turn_delay=1)
+    for pre in (13, 14, 40):
+        assert _game(pre_kickoff=pre, taker_joins=5, taker_turn_delay=1) == base, pre
+
+
+@pytest.mark.xfail(strict=True, reason=FIX_PENDING)
+def test_taker_body_does_not_depend_on_when_its_first_turn_arrives():
+    assert (_game(pre_kickoff=12, taker_joins=5, taker_turn_delay=0)
+            == _game(pre_kickoff=12, taker_joins=5, taker_turn_delay=1))
+
+
+@pytest.mark.xfail(strict=True, reason=FIX_PENDING)
+def test_see_phases_come_from_the_seed():
+    """The players' see phases persist for a whole run and move the benchmark by more than
+    1 s, so they must vary with the seed (not be pinned, e.g. all to 0) while not depending on
+    the start-up."""
+    def see_cycles(seed: int, pre: int) -> list[list[int]]:
+        got = _game(pre_kickoff=pre, taker_joins=2, taker_turn_delay=1, cycles=12, seed=seed)
+        return [[int(m.split(b" ", 2)[1]) for m in g if m.startswith(b"(see ")] for g in got]
+
+    by_seed = [see_cycles(seed, 5) for seed in range(1, 9)]
+    assert len({repr(x) for x in by_seed}) > 1
+    assert all(see_cycles(seed, 9) == x for seed, x in zip(range(1, 9), by_seed))
+
+
+# ---------------------------------------------------------------------------- end to end
+
+def _run(run: Path, delay: float, episodes: int) -> tuple[subprocess.Popen, subprocess.Popen]:
+    """``python -m launch`` with one external keeper slot, filled by a keeper started ``delay``
+    seconds later (the same command the launcher would have used)."""
+    port = free_base_port()
+    cmd = [sys.executable, "-m", "launch", "--keeper-policy", "handcoded", "--taker-policy",
+           "handcoded", "--no-learn", "--episodes", str(episodes), "--seed", "7", "--port",
+           str(port), "--run-dir", str(run), "--quiet", "--game-log", "--external-keepers", "1"]
+    launch = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True)
+    time.sleep(delay)
+    keeper = subprocess.Popen(
+        [sys.executable, "-m", "player.keeper", "--host", "127.0.0.1", "--port", str(port),
+         "--keepers", "3", "--takers", "2", "--field", "20", "--policy", "handcoded",
+         "--seed", "7000124", "--give-up", "20"],
+        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return launch, keeper
+
+
+def _kill(p: subprocess.Popen) -> None:
+    try:
+        os.killpg(p.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    p.wait()
+
+
+def _game_lines(path: Path) -> list[str]:
+    """The game of an .rcg: show, playmode and team lines (the header names ports and
+    directories)."""
+    return [line for line in path.read_text(encoding="latin-1").splitlines()
+            if line.startswith(("(show ", "(playmode ", "(team "))]
+
+
+def _episodes(path: Path) -> list[str]:
+    return [line for line in path.read_text().splitlines() if line[:1].isdigit()]
+
+
+@pytest.mark.xfail(reason=FIX_PENDING)  # not strict: an unlucky start-up can match by chance
+@pytest.mark.timeout(150)
+def test_same_seed_runs_are_identical_whatever_the_start_up(tmp_path):
+    episodes = 20
+    procs = []
+    try:
+        for name, delay in (("a", 0.2), ("b", 2.5)):
+            procs.extend(_run(tmp_path / name, delay, episodes))
+        for p in procs[::2]:
+            p.communicate(timeout=120)
+            assert p.returncode == 0
+    finally:
+        for p in procs:
+            _kill(p)
+    ka, kb = (_episodes(tmp_path / n / "keepaway.kwy") for n in "ab")
+    assert len(ka) >= episodes and len(kb) >= episodes
+    assert ka[:episodes] == kb[:episodes]
+    ga, gb = (_game_lines(tmp_path / n / "game.rcg") for n in "ab")
+    end = int(ka[episodes - 1].split("\t")[2])  # the last cycle of the compared episodes
+    ga, gb = ([x for x in g if int(x.split(" ", 2)[1]) <= end] for g in (ga, gb))
+    assert len(ga) > end and ga == gb
