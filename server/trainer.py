@@ -254,7 +254,8 @@ def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) 
             parts.append(f"((player {p.team} {p.unum}{' goalie' if p.goalie else ''}) {g(p.x)} {g(p.y)} "
                          f"{body} {neck} {g(p.vx)} {g(p.vy)})")
             continue
-        s = f"({_player_name(p)} {g(p.x)} {g(p.y)} {g(p.vx)} {g(p.vy)} {body} {neck}"
+        # %g is fmt_num for a float, and positions and velocities are floats
+        s = "(%s %g %g %g %g %d %d" % (_player_name(p), p.x, p.y, p.vx, p.vy, body, neck)
         if with_extras:
             if p.pointing:
                 s += " %d" % round(math.degrees(math.atan2(p.arm_ty - p.y, p.arm_tx - p.x)))

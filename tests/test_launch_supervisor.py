@@ -271,3 +271,15 @@ def test_external_keeper_slot_is_waited_for(stack):
         if ext is not None:
             os.killpg(ext.pid, signal.SIGKILL)
             ext.wait(5)
+
+
+def test_free_base_port_stays_below_the_ephemeral_range():
+    """Sockets of a running server and its clients take ephemeral ports: a base port drawn
+    among them could be taken between the check and the server's bind."""
+    from launch.ports import _ephemeral_low
+
+    low = _ephemeral_low()
+    assert 21000 < low <= 65535
+    for _ in range(20):
+        p = free_base_port()
+        assert 20000 <= p and p + 2 < low
