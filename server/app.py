@@ -472,11 +472,8 @@ class Server:
             p = s.obj
             for data in batch:
                 try:
-                    replies = execute(world, p, data)
-                    if replies:
-                        send = s.send
-                        for r in replies:
-                            send(r)
+                    for r in execute(world, p, data):
+                        s.send(r)  # not cached: a send can close the session (then it drops)
                     if not p.enabled:
                         self._drop(s)
                 except Exception as e:
