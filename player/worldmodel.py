@@ -87,6 +87,7 @@ class WorldModel:
         self.mates = {u: Mobile(u) for u in range(1, n_mates + 1)}
         self.opps = {u: Mobile(u) for u in range(1, n_opps + 1)}
         self._players = (*self.mates.values(), *self.opps.values())
+        self._band = (math.nan, 1.0, 1.0)  # on_see's distance band for a quantize step
         self.new_episode = False
         self.play_on = False
         self.last_see = NEVER
@@ -200,7 +201,9 @@ class WorldModel:
         head = self.body + self.neck
         now = self.time
         q = self.p.quantize_step
-        band = (math.exp(-q / 2), math.exp(q / 2))
+        band = self._band
+        if band[0] != q:
+            band = self._band = (q, math.exp(-q / 2), math.exp(q / 2))
         if s.ball is not None:
             dist, d, dchg, dirchg, _close = s.ball
             self._update_obj(self.ball, dist, head + d, dchg, dirchg, now, band)
@@ -208,11 +211,12 @@ class WorldModel:
             self._update_players(s.players, head, now, band)
 
     def _update_obj(self, o: Mobile, dist: float, dirg: float, dchg, dirchg, now: int,
-                    band: tuple[float, float]) -> None:
+                    band: tuple[float, float, float]) -> None:
+        """``band``: (quantize step q, exp(-q/2), exp(q/2)), the distance band's factors."""
         fresh = now - o.seen <= 3
         a = dirg * DEG
         e = complex(math.cos(a), math.sin(a))
-        rel = _feasible(o.pos - self.pos, dist, e, *band) if fresh else dist * e
+        rel = _feasible(o.pos - self.pos, dist, e, band[1], band[2]) if fresh else dist * e
         newpos = self.pos + rel
         if dchg is not None:
             obs_v = self.vel + e * complex(dchg, dirchg * DEG * dist)
@@ -231,19 +235,22 @@ class WorldModel:
         o.pos = newpos
         o.seen = now
 
-    def _update_players(self, seen: list, head: float, now: int, band: tuple[float, float]) -> None:
+    def _update_players(self, seen: list, head: float, now: int,
+                        band: tuple[float, float, float]) -> None:
         taken = set()
         pending = []
+        update = self._update_obj
         for sp in seen:
-            if sp.team is not None and sp.unum:
-                table = self.mates if sp.team == self.team else self.opps
-                o = table.get(sp.unum)
-                if o is None or (sp.team == self.team and sp.unum == self.unum):
+            team, unum, dist, d, dchg, dirchg, body, _close = sp
+            if team is not None and unum:
+                mine = team == self.team
+                o = (self.mates if mine else self.opps).get(unum)
+                if o is None or (mine and unum == self.unum):
                     continue
                 taken.add(id(o))
-                self._update_obj(o, sp.dist, head + sp.dir, sp.dist_chg, sp.dir_chg, now, band)
-                if sp.body is not None:
-                    o.body = norm_angle(head + sp.body)
+                update(o, dist, head + d, dchg, dirchg, now, band)
+                if body is not None:
+                    o.body = norm_angle(head + body)
                     o.body_seen = now
             else:
                 pending.append(sp)
