@@ -59,6 +59,12 @@ class _Client:
     def send(self, data: bytes) -> None:
         self.got.append(data)
 
+    def hold(self) -> None:
+        """Sessions queue a cycle's datagrams between hold and release; the stub keeps them."""
+
+    def release(self) -> None:
+        pass
+
 
 def _game(pre_kickoff: int, taker_joins: int, taker_turn_delay: int, cycles: int = 40,
           seed: int = 7):
