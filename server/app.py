@@ -77,6 +77,9 @@ class Server:
         self.trainer: Session | None = None
         self.coaches: list[Session] = []
         self.steps = 0
+        self._timer_base = 0
+        """Steps before the visual timer's (re)start: the schedule counts from it."""
+        self._timer_restarted = False
         self.schedule = see_timing.cycle_schedule(sp)
         self.synch = bool(sp.synch_mode)
         self.thinking = False
@@ -501,6 +504,8 @@ class Server:
         """The step itself, the monitors' show and the referee's messages; returns the
         cycle's timed events."""
         world = self.world
+        if world.kicked_off and not self._timer_restarted:
+            self._restart_visual_timer()
         physics.step(world)
         self.steps += 1
         self.limits.new_cycle(self.by_addr.values())
@@ -513,7 +518,23 @@ class Server:
             self.logs.record(world)
         physics.end_step(world)
         self._flush_referee()
-        return self.schedule[(self.steps - 1) % len(self.schedule)]
+        return self.schedule[(self.steps - self._timer_base - 1) % len(self.schedule)]
+
+    def _restart_visual_timer(self) -> None:
+        """At the first kick-off the visual timer starts again: its schedule counts steps from
+        here, the ticks still due from before are dropped, and each player's tick counter (its
+        see phase: in which cycles of the schedule its sees come, before or after the think)
+        is drawn from the see generator, re-seeded at this moment.  rcssserver takes the
+        phases from how many steps passed while the clients connected, i.e. from process
+        start-up timing; they last the whole run and move the benchmark figures by more than a
+        second, so here they vary with the seed and nothing else (docs/determinism.md)."""
+        self._timer_base = self.steps
+        self._timer_restarted = True
+        self._post_think = []
+        rng = self.world.rng_see
+        for p in self.world.players:
+            if p.enabled:
+                p.see_count = rng.randrange(see_timing.see_interval(p))
 
     def _send_body(self, s: Session) -> None:
         """A player's sense_body (and fullstate when that side gets one) after the step."""
@@ -573,6 +594,8 @@ class Server:
                     if (0, addr) not in self.by_addr:
                         self._init_player(addr, team, version, goalie)
             self.run_buffered()
+            if self.world.kicked_off and not self._timer_restarted:
+                self._restart_visual_timer()
             for ev in self._post_think:
                 self.event(ev)
             events = self._advance()

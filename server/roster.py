@@ -98,7 +98,11 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
     p.state = STATE_STAND | (STATE_GOALIE if goalie else 0)
     p.catch_ban = 0
     p.goalie_moves = 0
-    p.body = 0.0 if side == "l" else 180.0
+    # rcssserver starts a right-side player at 180 degrees, but its uncommitted body is 0 and
+    # the next before_kick_off step copies that over: whether a first turn turns from 180 or
+    # from 0 would depend on the step the client's answer lands in (start-up timing), so
+    # every player starts at 0, which is what any show or see after that step says anyway.
+    p.body = 0.0
     p.body_next = 0.0
     _set_noise(world, p)
     world.recover(p)

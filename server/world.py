@@ -291,6 +291,11 @@ class World:
         for purpose in ("move", "action", "order", "see", "hear", "referee", "collide"):
             setattr(self, "rng_" + purpose, random.Random(f"{self.seed}:{purpose}:{phase}"))
 
+    @property
+    def kicked_off(self) -> bool:
+        """Has play left before_kick_off once (the generators were re-seeded then)?"""
+        return self._kicked_off
+
     def player(self, side: str, unum: int) -> Player:
         """The slot of player ``unum`` (1..11) of side 'l'/'r'."""
         return self.players[unum - 1 + (0 if side == "l" else TEAM_SIZE)]

@@ -289,9 +289,10 @@ def test_monitor_and_online_coach_sessions(start_server, client_factory):
 
 def test_synchronous_cycle_order_per_client(start_server, client_factory):
     """Whichever path sends a cycle (each player's burst as soon as it is composed, or all at
-    the cycle's end), every client gets, per cycle: its sense_body, then its see of that
-    cycle (2 cycles in 3 at normal view), then (think), and that sense_body already shows the
-    command answered to the previous (think); the trainer gets its see_global, then (think)."""
+    the cycle's end), every client gets, per cycle: the sees of the visual ticks after the
+    last (think), its sense_body, the sees of the ticks before this (think) (two sees in three
+    cycles at normal view), then (think), and that sense_body already shows the command
+    answered to the previous (think); the trainer gets its see_global, then (think)."""
     s = start_server("server::synch_mode=true", "server::coach=true", *NOISE_OFF)
     t = client_factory(s.coach_port)
     _trainer(t)
@@ -316,10 +317,15 @@ def test_synchronous_cycle_order_per_client(start_server, client_factory):
                     kinds.append((k.group(1), int(k.group(2))))
                     if k.group(1) == "sense_body":
                         body = m
-            if kinds and kinds[0][1] > 0:  # after kick-off: one step per think round
-                assert kinds[0][0] == "sense_body", kinds
-                assert all(k == "see" and n == kinds[0][1] for k, n in kinds[1:]), kinds
-                assert len(kinds) <= 2, kinds
+            bodies = [n for k, n in kinds if k == "sense_body"]
+            if bodies and bodies[0] > 1:  # after kick-off: one step per think round
+                assert len(bodies) == 1, kinds
+                at = kinds.index(("sense_body", bodies[0]))
+                # the sees of the ticks after the last think (of the state before this step),
+                # then this step's sense_body, then the sees of its ticks before the think
+                assert all(k == "see" and n == bodies[0] - 1 for k, n in kinds[:at]), kinds
+                assert all(k == "see" and n == bodies[0] for k, n in kinds[at + 1:]), kinds
+                assert len(kinds) <= 3, kinds
                 assert f"(turn {turns[id(c)]})" in body, (turns[id(c)], body)
                 sees[id(c)] += len(kinds) - 1
             c.send("(turn 10)(done)")
