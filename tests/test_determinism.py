@@ -6,9 +6,8 @@ start-up timing.  None of it may reach the game.  The in-process tests drive ``S
 by cycle with stub clients (no sockets); the end-to-end test runs ``python -m launch`` twice with
 one keeper started late by different delays and compares the ``.kwy`` and the game logs.
 
-The tests marked xfail fail on the current tree (docs/determinism.md gives the evidence and the
-fix: the visual timer's phase and the right team's initial body angle depend on start-up
-timing); remove the markers together with the fix.
+They failed before commit d7342d9, when the visual timer's phase and a taker's initial body
+depended on start-up timing (docs/determinism.md).
 """
 
 from __future__ import annotations
@@ -28,7 +27,6 @@ from server import roster
 from server.app import Server
 
 ROOT = Path(__file__).resolve().parent.parent
-FIX_PENDING = "start-up timing reaches the game: see docs/determinism.md (fix pending)"
 
 
 class _Loop:
@@ -114,20 +112,17 @@ def test_same_start_gives_the_same_messages():
     assert sum(m.startswith(b"(see ") for m in a[0]) > 10  # the game was played and seen
 
 
-@pytest.mark.xfail(strict=True, reason=FIX_PENDING)
 def test_messages_do_not_depend_on_the_steps_before_kick_off():
     base = _game(pre_kickoff=12, taker_joins=5, taker_turn_delay=1)
     for pre in (13, 14, 40):
         assert _game(pre_kickoff=pre, taker_joins=5, taker_turn_delay=1) == base, pre
 
 
-@pytest.mark.xfail(strict=True, reason=FIX_PENDING)
 def test_taker_body_does_not_depend_on_when_its_first_turn_arrives():
     assert (_game(pre_kickoff=12, taker_joins=5, taker_turn_delay=0)
             == _game(pre_kickoff=12, taker_joins=5, taker_turn_delay=1))
 
 
-@pytest.mark.xfail(strict=True, reason=FIX_PENDING)
 def test_see_phases_come_from_the_seed():
     """The players' see phases persist for a whole run and move the benchmark by more than
     1 s, so they must vary with the seed (not be pinned, e.g. all to 0) while not depending on
@@ -180,7 +175,6 @@ def _episodes(path: Path) -> list[str]:
     return [line for line in path.read_text().splitlines() if line[:1].isdigit()]
 
 
-@pytest.mark.xfail(reason=FIX_PENDING)  # not strict: an unlucky start-up can match by chance
 @pytest.mark.timeout(150)
 def test_same_seed_runs_are_identical_whatever_the_start_up(tmp_path):
     episodes = 20
