@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import os
 import sys
 from pathlib import Path
 
@@ -38,30 +39,46 @@ def cmd_bench_policies(argv: list[str]) -> int:
     add_run_arguments(p)
     p.add_argument("--policies", nargs="+", choices=benchmarks.BENCH_POLICIES,
                    default=list(benchmarks.BENCH_POLICIES))
+    p.add_argument("--seeds", type=int, default=4,
+                   help="runs per policy, each with its own seed (and so its own see phases); "
+                        "the interval comes from the spread of their means (default 4)")
     p.add_argument("--runs-root", type=Path, default=Path("runs"))
-    p.set_defaults(episodes=1000)
+    p.set_defaults(episodes=300)
     base = p.parse_args(argv)
+    if base.seeds < 1:
+        p.error("--seeds must be at least 1")
     if base.sim_hours is not None:
         base.episodes = None
+    if base.seed is None:
+        base.seed = int.from_bytes(os.urandom(3), "little")
     key = benchmarks.bench_key(base.keepers, base.takers, base.field, base.taker_policy, base.synch)
     status = 0
     for i, policy in enumerate(base.policies):
-        a = copy.deepcopy(base)
-        a.keeper_policy, a.learn = policy, False
-        a.run_dir = base.run_dir / policy if base.run_dir else base.runs_root / "benchmarks" / key / policy
-        if a.seed is not None:
-            a.seed += 1000 * i
-        finish(a)
-        if (a.run_dir / "keepaway.kwy").exists():
-            (a.run_dir / "keepaway.kwy").unlink()  # a fresh measurement, not a continuation
-        status = execute(a)
-        log = read_kwy(a.run_dir / "keepaway.kwy")
-        figures = benchmarks.summarize(log.durations)
-        figures["run_dir"] = str(a.run_dir)
+        runs = []
+        root = base.run_dir / policy if base.run_dir else base.runs_root / "benchmarks" / key / policy
+        for j in range(base.seeds):
+            a = copy.deepcopy(base)
+            a.keeper_policy, a.learn = policy, False
+            a.seed = base.seed + 1000 * i + j
+            a.run_dir = root / f"seed-{a.seed}"
+            finish(a)
+            if (a.run_dir / "keepaway.kwy").exists():
+                (a.run_dir / "keepaway.kwy").unlink()  # a fresh measurement, not a continuation
+            status = execute(a)
+            durations = read_kwy(a.run_dir / "keepaway.kwy").durations
+            runs.append(durations)
+            one = benchmarks.summarize(durations)
+            print(f"bench-policies: {benchmarks.LABELS[policy]}, seed {a.seed}: "
+                  f"{one['mean_s']:.2f} s ± {one['ci95_s']:.2f} over {one['episodes']} episodes",
+                  flush=True)
+            if status != 0:
+                break
+        figures = benchmarks.summarize_seeds(runs)
+        figures["run_dir"] = str(root)
         path = benchmarks.store(base.runs_root, key, policy, figures)
         print(f"bench-policies: {benchmarks.LABELS[policy]}: {figures['mean_s']:.2f} s "
-              f"± {figures['ci95_s']:.2f} (95%) over {figures['episodes']} episodes -> {path}",
-              flush=True)
+              f"± {figures['ci95_s']:.2f} (95 %, {figures['seeds']} seeds) over "
+              f"{figures['episodes']} episodes -> {path}", flush=True)
         if status != 0:
             break
     return status

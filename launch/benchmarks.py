@@ -2,7 +2,13 @@
 
 ``python -m launch bench-policies`` runs Random, Always Hold and Hand-coded keepers for one
 configuration and writes ``<runs>/benchmarks/<key>.json`` (key = team sizes, region, takers,
-timing mode); each policy's own run directory is kept under ``<runs>/benchmarks/<key>/``.
+timing mode); each policy's own run directories are kept under ``<runs>/benchmarks/<key>/``.
+
+A figure comes from several seeds: each run keeps, for its whole length, the see phases its seed
+drew at the kick-off (which cycles bring each player's sees before or after the think), and
+these move a policy's mean by more than a second, so one run's interval (episode to episode)
+says how well that run is measured, not the policy (docs/determinism.md).  The interval is the
+spread of the seeds' means.
 """
 
 from __future__ import annotations
@@ -52,6 +58,36 @@ def store(runs_root: Path, key: str, policy: str, figures: dict) -> Path:
     tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
     tmp.replace(path)
     return path
+
+
+_T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306,
+        9: 2.262, 10: 2.228, 11: 2.201, 12: 2.179, 13: 2.160, 14: 2.145, 15: 2.131, 20: 2.086,
+        30: 2.042}
+"""Student's t, two-sided 95 %, by degrees of freedom."""
+
+
+def _t95(df: int) -> float:
+    if df in _T95:
+        return _T95[df]
+    below = [k for k in _T95 if k < df]
+    return _T95[max(below)] if df <= 30 else 1.96
+
+
+def summarize_seeds(runs: list) -> dict:
+    """One figure from the episode durations of runs with different seeds: the mean of the
+    runs' means, with a 95 % t interval from their spread (one run: its own interval)."""
+    per = [summarize(d) for d in runs if len(d)]
+    if len(per) < 2:
+        out = per[0] if per else summarize([])
+        out["seeds"] = len(per)
+        return out
+    means = [r["mean_s"] for r in per]
+    k = len(means)
+    mean = sum(means) / k
+    sd = math.sqrt(sum((m - mean) ** 2 for m in means) / (k - 1))
+    return {"episodes": sum(r["episodes"] for r in per), "mean_s": round(mean, 4),
+            "ci95_s": round(_t95(k - 1) * sd / math.sqrt(k), 4), "seeds": k,
+            "seed_means_s": means}
 
 
 def summarize(durations) -> dict:

@@ -618,8 +618,10 @@ class Server:
                 for p in world.players:
                     p.collided = 0
                 self._deliver_hear()
-                for ev in pre:
-                    self.event(ev)
+                for s in self.active:
+                    if s.obj.enabled:
+                        self._pre_think_sees(s, pre)
+                self._see_globals(pre)
         except Exception as e:  # keep the cycle going whatever a module raised
             _log(f"server: error in step {self.world.time}: {e!r}")
         self._post_think = post
@@ -636,28 +638,35 @@ class Server:
         """The cycle's messages client by client: each player's sense_body, its sees of the
         pre-think events and (think), then its datagrams leave at once, so that it thinks
         while the server composes the next players' sees (the second core is not left idle
-        while the server works).  The see noise is drawn client by client, in index order."""
-        world = self.world
-        rng = world.rng_see
-        due = see_timing.visual_due
-        see_message = see.see_message
+        while the server works)."""
         for s in self.active:
-            p = s.obj
-            if p.enabled:
+            if s.obj.enabled:
                 self._send_body(s)
-                for ev in pre:
-                    if p.synch_see == (ev == "synch_see") and due(p):
-                        s.send(see_message(world, p, rng))
+                self._pre_think_sees(s, pre)
                 s.send(THINK)
             s.release()
-        for p in world.players:
+        for p in self.world.players:
             p.collided = 0
-        for ev in pre:
-            if ev == "synch_see":
-                self.send_see_global()
+        self._see_globals(pre)
         for s in self._coach_sessions():
             if s.obj.eye:
                 s.send(THINK)
+
+    def _pre_think_sees(self, s: Session, pre: list[str]) -> None:
+        """A player's sees of this cycle's visual events before the think.  Both synchronous
+        paths draw the see noise client by client in index order (a player's events in their
+        order), so that which path a cycle takes (a monitor makes every 32nd cycle take the
+        other) cannot change the game."""
+        world = self.world
+        p = s.obj
+        for ev in pre:
+            if p.synch_see == (ev == "synch_see") and see_timing.visual_due(p):
+                s.send(see.see_message(world, p, world.rng_see))
+
+    def _see_globals(self, events: list[str]) -> None:
+        for ev in events:
+            if ev == "synch_see":
+                self.send_see_global()
 
     def send_think(self) -> None:
         if self.stopped is not None and self.stopped.is_set():

@@ -22,9 +22,10 @@ from pathlib import Path
 import pytest
 
 from launch.ports import free_base_port
-from protocol.params import PlayerParam, ServerParam
+from protocol.params import MONITOR_VERSION, PlayerParam, ServerParam
 from server import roster
 from server.app import Server
+from server.monitor import Monitor
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -65,17 +66,21 @@ class _Client:
 
 
 def _game(pre_kickoff: int, taker_joins: int, taker_turn_delay: int, cycles: int = 40,
-          seed: int = 7):
+          seed: int = 7, monitor: bool = False):
     """Everything the two stub players receive from the kick-off on.
 
     A keeper connects at step 0, a taker after ``taker_joins`` steps and sends ``(turn 60)``
     ``taker_turn_delay`` steps after connecting (0: in its connect cycle); each sends
     ``(turn 60)`` once before kick-off, as our players do, then dashes every cycle.  Kick-off
-    after ``pre_kickoff`` steps."""
+    after ``pre_kickoff`` steps.  ``monitor``: a monitor watches from the start."""
     sp = ServerParam(synch_mode=True)
     server = Server(sp, PlayerParam(), seed=seed)
     server.loop = _Loop()
     clients: list[_Client] = []
+    if monitor:
+        m = _Client(Monitor(MONITOR_VERSION), ("127.0.0.1", 39999))
+        m.kind = "monitor"
+        server.monitors.append(m)
 
     def join(team: str) -> _Client:
         p = roster.add_player(server.world, team, 15.0, False)
@@ -116,6 +121,16 @@ def test_messages_do_not_depend_on_the_steps_before_kick_off():
     base = _game(pre_kickoff=12, taker_joins=5, taker_turn_delay=1)
     for pre in (13, 14, 40):
         assert _game(pre_kickoff=pre, taker_joins=5, taker_turn_delay=1) == base, pre
+
+
+def test_a_monitor_does_not_change_the_game():
+    """With a monitor on, every 32nd cycle sends its (think) after a pause and takes the
+    non-pipelined path; both paths draw the see noise in the same order."""
+    for seed in range(1, 7):  # seed 3 tells the old order (event by event) from this one
+        a = _game(pre_kickoff=12, taker_joins=5, taker_turn_delay=1, cycles=200, seed=seed)
+        b = _game(pre_kickoff=12, taker_joins=5, taker_turn_delay=1, cycles=200, seed=seed,
+                  monitor=True)
+        assert a == b, seed
 
 
 def test_taker_body_does_not_depend_on_when_its_first_turn_arrives():

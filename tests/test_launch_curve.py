@@ -94,3 +94,16 @@ def test_bench_store_and_plot(tmp_path):
 def test_plot_refuses_a_directory_without_kwy(tmp_path, capsys):
     assert main(["plot", str(tmp_path)]) == 2
     assert "no keepaway.kwy" in capsys.readouterr().err
+
+
+def test_benchmark_interval_comes_from_the_spread_of_seed_means():
+    """Runs of one policy with different seeds (so different see phases): the figure is the
+    mean of their means, its 95 % interval Student's t over their spread, not the (much
+    narrower) pooled episode-to-episode interval."""
+    runs = [[50] * 200, [60] * 200, [70] * 200]  # means 5, 6 and 7 s, no spread inside a run
+    fig = benchmarks.summarize_seeds(runs)
+    assert fig["mean_s"] == pytest.approx(6.0) and fig["seeds"] == 3 and fig["episodes"] == 600
+    assert fig["ci95_s"] == pytest.approx(4.303 * 1.0 / 3 ** 0.5, abs=1e-3)
+    assert fig["seed_means_s"] == [5.0, 6.0, 7.0]
+    one = benchmarks.summarize_seeds([[50, 70] * 100])
+    assert one["seeds"] == 1 and one["mean_s"] == pytest.approx(6.0) and one["ci95_s"] > 0
