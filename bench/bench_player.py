@@ -5,6 +5,9 @@
 2. Replays those recordings through the players' message handling, world model and decisions
    (player.replay: no network), timing every cycle (the keeper's split into cycles without
    and with the ball), and prints a cProfile summary of the keeper.
+3. Replays them again with the CPU caches evicted before every cycle (a 6 MB write), as the
+   stack's other processes evict them between a player's wake-ups: in the stack a player costs
+   about this figure plus its socket calls, about twice the warm one.
 
 Run: ``.venv/bin/python bench/bench_player.py`` (about 40 s).
 ``--write-fixture FILE`` instead writes the equivalence test's recording (tests/data): a stretch of
@@ -90,26 +93,37 @@ def record_game(out: Path, seconds: float) -> None:
                 os.killpg(p.pid, signal.SIGKILL)
 
 
-def timed(client: rp.ReplayClient, lines: list[str]) -> tuple[list[float], list[float]]:
-    """Per-cycle CPU seconds (without the ball, with it) of one pass over a recording."""
+EVICT_BYTES = 6 << 20
+"""More than a core's L2 cache (2 MB on the project's machine)."""
+EVICT_LINES = bytes(EVICT_BYTES // 64)
+
+
+def timed(client: rp.ReplayClient, lines: list[str],
+          evict: bytearray | None = None) -> tuple[list[float], list[float]]:
+    """Per-cycle CPU seconds (without the ball, with it) of one pass over a recording; with
+    ``evict``, that buffer is rewritten (untimed) before every cycle."""
     wm = client.wm
     without, with_ball = [], []
     t_cycle = 0.0
     clock = time.thread_time  # CPU time: other processes on the machine do not inflate it
     for text in lines:
-        if text.startswith("(sense_body") and t_cycle:
-            (with_ball if wm.kickable() else without).append(t_cycle)
-            t_cycle = 0.0
+        if text.startswith("(sense_body"):
+            if t_cycle:
+                (with_ball if wm.kickable() else without).append(t_cycle)
+                t_cycle = 0.0
+            if evict is not None:
+                evict[::64] = EVICT_LINES  # one byte per cache line
         t0 = clock()
         client.feed(text)
         t_cycle += clock() - t0
     return without, with_ball
 
 
-def best_of(make, lines: list[str], passes: int = 3) -> tuple[list[float], list[float]]:
+def best_of(make, lines: list[str], passes: int = 3,
+            evict: bytearray | None = None) -> tuple[list[float], list[float]]:
     best = None
     for _ in range(passes):
-        w, b = timed(make(), lines)
+        w, b = timed(make(), lines, evict)
         if best is None or sum(w) + sum(b) < sum(best[0]) + sum(best[1]):
             best = (w, b)
     return best
@@ -181,6 +195,13 @@ def main() -> None:
     print(f"  keeper without the ball: {_stats(w)}")
     print(f"  keeper with the ball:    {_stats(b)}")
     w, b = best_of(rp.taker, lines["taker"])
+    print(f"  taker (all cycles):      {_stats(w + b)}")
+    evict = bytearray(EVICT_BYTES)
+    n = min(len(lines["keeper"]), len(lines["taker"]), 12000)  # about 3000 cycles each
+    print(f"the same with the caches evicted before every cycle (first {n} messages):")
+    w, b = best_of(rp.keeper, lines["keeper"][:n], evict=evict)
+    print(f"  keeper (all cycles):     {_stats(w + b)}")
+    w, b = best_of(rp.taker, lines["taker"][:n], evict=evict)
     print(f"  taker (all cycles):      {_stats(w + b)}")
     prof = cProfile.Profile()
     client = rp.keeper()
