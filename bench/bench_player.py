@@ -197,11 +197,11 @@ def main() -> None:
     w, b = best_of(rp.taker, lines["taker"])
     print(f"  taker (all cycles):      {_stats(w + b)}")
     evict = bytearray(EVICT_BYTES)
-    n = min(len(lines["keeper"]), len(lines["taker"]), 12000)  # about 3000 cycles each
-    print(f"the same with the caches evicted before every cycle (first {n} messages):")
-    w, b = best_of(rp.keeper, lines["keeper"][:n], evict=evict)
+    n = min(len(lines["keeper"]), len(lines["taker"]), 8000)  # about 2000 cycles each
+    print(f"the same with the caches evicted before every cycle (first {n} messages, one pass):")
+    w, b = best_of(rp.keeper, lines["keeper"][:n], 1, evict)
     print(f"  keeper (all cycles):     {_stats(w + b)}")
-    w, b = best_of(rp.taker, lines["taker"][:n], evict=evict)
+    w, b = best_of(rp.taker, lines["taker"][:n], 1, evict)
     print(f"  taker (all cycles):      {_stats(w + b)}")
     prof = cProfile.Profile()
     client = rp.keeper()
