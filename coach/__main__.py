@@ -19,8 +19,8 @@ import signal
 import sys
 
 from coach.rules import KwyLog, Region
-from coach.runner import KeepawayCoach
-from coach.session import SessionError, TrainerSession, parse_see_global, parse_team_names
+from coach.runner import OPENING, KeepawayCoach
+from coach.session import SessionError, TrainerSession
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -63,33 +63,16 @@ def main(argv: list[str] | None = None) -> int:
                           args.wait_players if args.wait_players is not None
                           else args.keepers + args.takers,
                           session.sp.kickable_area, _say if args.verbose else None)
-    session.send("(eye on)")
-    session.send("(ear on)")
+    for cmd in OPENING:
+        session.send(cmd)
     if args.verbose:
         _say(f"connected to {session.peer}; next episode {log.next_episode}")
     try:
         while not stop:
             data = session.recv(0.5)
-            if data is None:
-                continue
-            if data.startswith(b"(see_global"):
-                seen = parse_see_global(data)
-                if seen is None:
-                    continue
-                if coach.needs_team_names(seen):
-                    session.send("(team_names)")
-                for cmd in coach.on_see(seen):
+            if data is not None:
+                for cmd in coach.on_message(data):
                     session.send(cmd)
-            elif data == b"(think)":
-                session.send("(done)")
-            elif data.startswith(b"(ok team_names"):
-                coach.sides.update(parse_team_names(data) or {})
-            elif data.startswith(b"(hear referee "):
-                # (hear referee T MSG): play-mode changes and referee events; anything but
-                # play_on means play has stopped and the next cycle restarts it
-                parts = data.decode("latin-1").rstrip(")").split()
-                if len(parts) == 4:
-                    coach.play_on = parts[3] == "play_on"
     finally:
         session.send("(eye off)")
         log.close()

@@ -2,14 +2,17 @@
 
 Everything here follows rcssserver 19's ``KeepawayRef`` (src/referee.cpp) and its ``.kwy``
 logger: the region centred on (0, 0), the randomised start layout, the two end conditions and
-the log format.  No I/O except :class:`KwyLog`, no networking: callers feed positions in.
+the log format (written by :class:`KwyLog`, read by :class:`KwyReader`).  No I/O but those
+two, no networking: callers feed positions in.
 """
 
 from __future__ import annotations
 
 import os
 import random
+from array import array
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Iterable
 
 from protocol.params import ServerParam
@@ -144,29 +147,91 @@ def kwy_line(episode: int, start: int, end: int, code: str) -> str:
     return f"{episode}\t{start}\t{end}\t{end - start}\t{code}\n"
 
 
-@dataclass(frozen=True, slots=True)
-class Episode:
-    """One parsed ``.kwy`` line."""
+class KwyReader:
+    """The episodes of one ``.kwy`` file, read incrementally by :meth:`poll`: the one parser of
+    the format, for the coach continuing its numbering and for the launcher's progress, curves
+    and plots (launch.kwy), so every reader sees the same episodes.
 
-    number: int
-    start: int
-    end: int
-    duration: int
-    code: str
+    While the file grows only complete lines are consumed (the writer may be half-way through
+    one); the file may not exist yet.  Malformed data lines are counted in ``bad_lines`` and
+    skipped.  ``header`` holds the ``Keepers``, ``Takers`` and ``Region`` header fields.
+    """
 
+    __slots__ = ("path", "numbers", "starts", "ends", "durations", "codes", "bad_lines",
+                 "header", "cycles", "_pos", "_partial")
 
-def parse_kwy(lines: Iterable[str]) -> list[Episode]:
-    """The episodes of a ``.kwy`` text (comment and malformed lines skipped)."""
-    out: list[Episode] = []
-    for line in lines:
-        f = line.split("\t")
-        if len(f) != 5 or line.startswith("#"):
-            continue
+    def __init__(self, path: str | os.PathLike) -> None:
+        self.path = Path(path)
+        self.numbers = array("q")
+        self.starts = array("q")
+        self.ends = array("q")
+        self.durations = array("q")
+        self.codes: list[str] = []
+        self.bad_lines = 0
+        self.header: dict[str, str] = {}
+        self.cycles = 0
+        """Sum of the durations: simulated cycles spent in finished episodes."""
+        self._pos = 0
+        self._partial = b""
+
+    @property
+    def episodes(self) -> int:
+        return len(self.durations)
+
+    @property
+    def cut_line(self) -> bool:
+        """The file read so far ends inside a line (its writer is busy, or crashed there)."""
+        return bool(self._partial)
+
+    def poll(self, final: bool = False) -> int:
+        """Read what was appended since the last call; return the number of new episodes.
+
+        ``final``: nobody writes the file any more, so a last line without its newline (a
+        writer stopped in the middle of it) is read as well.
+        """
         try:
-            out.append(Episode(int(f[0]), int(f[1]), int(f[2]), int(f[3]), f[4].strip()))
-        except ValueError:
-            continue
-    return out
+            with open(self.path, "rb") as f:
+                f.seek(self._pos)
+                data = f.read()
+        except OSError:
+            data = b""
+        lines: list[bytes] = []
+        if data:
+            self._pos += len(data)
+            lines = (self._partial + data).split(b"\n")
+            self._partial = lines.pop()
+        if final and self._partial:
+            lines.append(self._partial)
+            self._partial = b""
+        before = len(self.durations)
+        for line in lines:
+            self._line(line)
+        return len(self.durations) - before
+
+    def _line(self, raw: bytes) -> None:
+        line = raw.decode("latin-1").strip()
+        if not line:
+            return
+        if line.startswith("#"):
+            key, sep, value = line[1:].partition(":")
+            if sep and key.strip() in ("Keepers", "Takers", "Region"):
+                self.header[key.strip()] = value.strip()
+            return
+        f = line.split()
+        if len(f) == 5:
+            try:
+                num, start, end, dur = int(f[0]), int(f[1]), int(f[2]), int(f[3])
+            except ValueError:
+                pass
+            else:
+                self.numbers.append(num)
+                self.starts.append(start)
+                self.ends.append(end)
+                self.durations.append(dur)
+                self.codes.append(f[4])
+                self.cycles += dur
+                return
+        self.bad_lines += 1
 
 
 class KwyLog:
@@ -180,16 +245,18 @@ class KwyLog:
     def __init__(self, path: str | os.PathLike, append: bool = True) -> None:
         self.path = os.fspath(path)
         self.next_episode = 1
-        text = ""
-        if append and os.path.exists(self.path):
-            with open(self.path, encoding="ascii", errors="replace") as f:
-                text = f.read()
-            eps = parse_kwy(text.splitlines())
-            if eps:
-                self.next_episode = eps[-1].number + 1
-        self._has_header = text.startswith("#")
+        self._has_header = False
+        cut = False
+        if append:
+            old = KwyReader(self.path)
+            old.poll()
+            cut = old.cut_line
+            old.poll(final=True)
+            if old.episodes:
+                self.next_episode = old.numbers[-1] + 1
+            self._has_header = bool(old.header)
         self._f = open(self.path, "a" if append else "w", encoding="ascii", newline="\n")
-        if text and not text.endswith("\n"):
+        if cut:
             self._f.write("\n")  # a line cut off by a crash stays on its own line
 
     def header(self, keepers: int, takers: int, region: Region) -> None:

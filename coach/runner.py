@@ -1,8 +1,10 @@
 """Keepaway episodes run from the trainer's view: what the coach process decides each cycle.
 
-Pure logic: fed one ``see_global`` at a time, it returns the trainer commands to send.  The
-rules (layout, end test, log format) are :mod:`coach.rules`, shared with the server's
-built-in referee, so the two give the same episodes.
+Pure logic: fed one datagram from the server at a time (:meth:`KeepawayCoach.on_message`), it
+returns the trainer commands to send; ``python -m coach`` only moves datagrams between it and
+the socket, so a test can run the whole coach on a world in-process.  The rules (layout, end
+test, log format) are :mod:`coach.rules`, shared with the server's built-in referee, so the two
+give the same episodes (tests/test_coach_equivalence.py runs both on one game).
 """
 
 from __future__ import annotations
@@ -11,7 +13,10 @@ import random
 from typing import Callable
 
 from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyLog, Region, start_layout
-from coach.session import Seen
+from coach.session import Seen, parse_see_global, parse_team_names
+
+OPENING = ("(eye on)", "(ear on)")
+"""Sent once the session is open: a see_global every cycle, and the referee's messages."""
 
 
 def _num(x: float) -> str:
@@ -50,6 +55,26 @@ class KeepawayCoach:
 
     def needs_team_names(self, seen: Seen) -> bool:
         return any(t not in self.sides for t in seen.players)
+
+    def on_message(self, data: bytes) -> list[str]:
+        """The commands answering one datagram from the server (without its NUL)."""
+        if data.startswith(b"(see_global"):
+            seen = parse_see_global(data)
+            if seen is None:
+                return []
+            cmds = ["(team_names)"] if self.needs_team_names(seen) else []
+            return cmds + self.on_see(seen)
+        if data == b"(think)":
+            return ["(done)"]
+        if data.startswith(b"(ok team_names"):
+            self.sides.update(parse_team_names(data) or {})
+        elif data.startswith(b"(hear referee "):
+            # (hear referee T MSG): play-mode changes and referee events; anything but
+            # play_on means play has stopped and the next cycle restarts it
+            parts = data.decode("latin-1").rstrip(")").split()
+            if len(parts) == 4:
+                self.play_on = parts[3] == "play_on"
+        return []
 
     def on_see(self, seen: Seen) -> list[str]:
         """Commands for this cycle: the reset after an episode end, or the first start."""

@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from coach.rules import Region, kwy_header, parse_kwy
+from coach.rules import KwyReader, Region, kwy_header
 from server.trainer import accept_trainer
 from tests.test_monitor_show import capture_world, keepaway_teams
 from tests.test_trainer_e2e import stop
@@ -92,6 +92,12 @@ def start_coach(port, log, *extra):
                             cwd=ROOT, start_new_session=True, stderr=subprocess.PIPE)
 
 
+def episodes(path) -> KwyReader:
+    log = KwyReader(path)
+    log.poll(final=True)
+    return log
+
+
 def run_episodes(srv, n_cycles, push_every=True):
     """Each cycle: if the ball is at its start spot, roll it towards -x (out after ~9 cycles)."""
     for _ in range(n_cycles):
@@ -126,18 +132,18 @@ def test_coach_runs_episodes_and_restarts(tmp_path):
             srv.cycle()
         assert any(c.startswith("(say training Keepaway 1)") for c in srv.commands)
         stop(proc)
-        eps = parse_kwy(log.read_text().splitlines())
+        eps = episodes(log)
         assert log.read_text().startswith(kwy_header(3, 2, Region(20, 20)))
-        assert len(eps) >= 4
+        n = eps.episodes
+        assert n >= 4
         # the ball rolls 0.5 m per cycle from x = -6: out at the 8th step after the reset
         # (the first episode waits one more cycle for the harness to push the ball)
-        assert [e.duration for e in eps[:-1]] == [9] + [8] * (len(eps) - 2)
-        assert all(e.code == "o" for e in eps[:-1])
-        assert eps[-1].code == "t"
-        assert [e.number for e in eps] == list(range(1, len(eps) + 1))
-        assert all(a.end == b.start for a, b in zip(eps, eps[1:]))
+        assert list(eps.durations[:-1]) == [9] + [8] * (n - 2)
+        assert eps.codes == ["o"] * (n - 1) + ["t"]
+        assert list(eps.numbers) == list(range(1, n + 1))
+        assert eps.ends[:-1] == eps.starts[1:]
         # a restarted coach continues the numbering in the same file
-        n_before = len(eps)
+        n_before = n
         srv.trainer = None  # the old session is gone (its port closed)
         srv.sess.close()
         srv.sess = None
@@ -147,9 +153,9 @@ def test_coach_runs_episodes_and_restarts(tmp_path):
             srv.cycle()
         run_episodes(srv, 25)
         stop(proc)
-        eps = parse_kwy(log.read_text().splitlines())
-        assert len(eps) > n_before
-        assert [e.number for e in eps] == list(range(1, len(eps) + 1))
+        eps = episodes(log)
+        assert eps.episodes > n_before and eps.bad_lines == 0
+        assert list(eps.numbers) == list(range(1, eps.episodes + 1))
         assert log.read_text().count("# Keepers") == 1
     finally:
         stop(proc)

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from coach.rules import (KICKABLE_AREA, TURNOVER_TIME, EpisodeJudge, KwyLog, Region,
-                         kwy_header, kwy_line, parse_kwy, start_layout)
+from coach.rules import (KICKABLE_AREA, TURNOVER_TIME, EpisodeJudge, KwyLog, KwyReader, Region,
+                         kwy_header, kwy_line, start_layout)
 from tests.shared import CONFORMANCE
 
 CONF = CONFORMANCE
@@ -118,11 +118,27 @@ def test_kwy_header_byte_identical_to_rcssserver():
 
 
 def test_kwy_lines_same_format_as_rcssserver():
-    real = (CONF / "keepaway_3v2_hand.kwy").read_text().splitlines(keepends=True)
-    body = [line for line in real if not line.startswith("#")]
-    eps = parse_kwy(body)
-    assert len(eps) == len(body) > 5
-    assert [kwy_line(e.number, e.start, e.end, e.code) for e in eps] == body
+    path = CONF / "keepaway_3v2_hand.kwy"
+    body = [line for line in path.read_text().splitlines(keepends=True) if not line.startswith("#")]
+    log = KwyReader(path)
+    log.poll(final=True)
+    assert log.episodes == len(body) > 5 and log.bad_lines == 0
+    assert log.header == {"Keepers": "3", "Takers": "2", "Region": "20 x 20"}
+    assert [kwy_line(*e) for e in zip(log.numbers, log.starts, log.ends, log.codes)] == body
+
+
+def test_reader_takes_complete_lines_until_final(tmp_path):
+    p = tmp_path / "k.kwy"
+    p.write_text(kwy_header(3, 2, R) + "1\t0\t35\t35\to\n2\t35\t80\t45\tt")
+    log = KwyReader(p)
+    assert log.poll() == 1 and log.cut_line  # the writer may still be on line 2
+    with open(p, "a") as f:
+        f.write("\nbad line\n3\t80\t90\t10\to\n4\t90\t99\t9\to")
+    assert log.poll() == 2 and list(log.numbers) == [1, 2, 3] and log.bad_lines == 1
+    assert log.poll(final=True) == 1 and not log.cut_line  # nobody writes any more
+    assert list(log.durations) == [35, 45, 10, 9] and log.codes == ["o", "t", "o", "o"]
+    assert log.cycles == 99 and log.header["Takers"] == "2"
+    assert KwyReader(tmp_path / "none.kwy").poll(final=True) == 0
 
 
 def test_kwylog_appends_and_continues_numbering(tmp_path):
@@ -139,6 +155,15 @@ def test_kwylog_appends_and_continues_numbering(tmp_path):
     log.close()
     text = p.read_text()
     assert text == kwy_header(3, 2, R) + "1\t0\t35\t35\to\n2\t35\t80\t45\tt\n3\t100\t130\t30\to\n"
+
+
+def test_kwylog_continues_after_a_cut_line(tmp_path):
+    p = tmp_path / "k.kwy"
+    p.write_text(kwy_header(3, 2, R) + "1\t0\t35\t35\to\n2\t35\t80\t45\tt")
+    log = KwyLog(p)  # the coach died after writing line 2 but before its newline
+    assert log.episode(80, 90, "o") == 3
+    log.close()
+    assert p.read_text().endswith("2\t35\t80\t45\tt\n3\t80\t90\t10\to\n")
 
 
 def test_kwylog_is_flushed_per_episode(tmp_path):
