@@ -5,6 +5,7 @@ keepaway referee, once through `python -m launch` (our coach process referees)."
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -20,6 +21,8 @@ KEEPAWAY = ["server::keepaway=true", "server::keepaway_start=1", "server::synch_
             "server::forbid_kick_off_offside=false", "server::stamina_inc_max=3500",
             "server::keepaway_length=20", "server::keepaway_width=20"]
 MIN_EPISODES = 5
+CONNECTED = re.compile(r"player \(keepers \d+\) connected")
+"""The server's line for each keeper it accepts (stdout, kept in ServerProcess.lines)."""
 
 
 def _episodes(path: Path) -> int:
@@ -28,6 +31,17 @@ def _episodes(path: Path) -> int:
         return int(read_config(str(path))["episodes"])
     except (WeightsError, OSError, KeyError):
         return 0
+
+
+def _wait_until(what: str, done, procs, timeout: float, every: float = 0.05) -> None:
+    """Poll ``done()`` every ``every`` s until it holds; fail at the deadline or as soon as a
+    process exits."""
+    deadline = time.monotonic() + timeout
+    while not done():
+        dead = [p.args for p in procs if p.poll() is not None]
+        assert not dead, f"waiting for {what}: {dead} exited"
+        assert time.monotonic() < deadline, f"no {what} within {timeout} s"
+        time.sleep(every)
 
 
 def _kill(procs) -> None:
@@ -53,17 +67,19 @@ def test_builtin_referee_ends_learning_episodes(start_server, tmp_path):
                  "--save-every", str(MIN_EPISODES)],
                 cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL,
                 stderr=subprocess.DEVNULL))
-        time.sleep(0.5)
+        # keepers are the left team: the takers start once the server has the three keepers
+        _wait_until("3 keepers on the server",
+                    lambda: sum(bool(CONNECTED.search(x)) for x in server.lines) >= 3,
+                    [server.proc, *procs], 30)
         for u in (1, 2):
             procs.append(subprocess.Popen(
                 [sys.executable, "-m", "player.taker", *common, "--policy", "handcoded"],
                 cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL,
                 stderr=subprocess.DEVNULL))
         files = [tmp_path / f"keeper-{u}.w" for u in (1, 2, 3)]
-        deadline = time.monotonic() + 90
-        while time.monotonic() < deadline and max(_episodes(f) for f in files) < MIN_EPISODES:
-            time.sleep(0.5)
-        assert max(_episodes(f) for f in files) >= MIN_EPISODES
+        _wait_until(f"weights file recording {MIN_EPISODES} episodes",
+                    lambda: max(_episodes(f) for f in files) >= MIN_EPISODES,
+                    [server.proc, *procs], 90, every=0.5)  # a read loads the weights
     finally:
         _kill(procs)
 
