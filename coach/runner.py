@@ -62,8 +62,10 @@ class KeepawayCoach:
             seen = parse_see_global(data)
             if seen is None:
                 return []
-            cmds = ["(team_names)"] if self.needs_team_names(seen) else []
-            return cmds + self.on_see(seen)
+            cmds = self.on_see(seen)
+            if self.needs_team_names(seen):
+                cmds.insert(0, "(team_names)")
+            return cmds
         if data == b"(think)":
             return ["(done)"]
         if data.startswith(b"(ok team_names"):

@@ -186,7 +186,8 @@ class SideBySide:
                 break
             self.cycle()
         assert self.world.play_mode == "play_on" and self.world.time == 0
-        assert len(self.layouts) == 1 and self.heard == ["play_on"]  # no reset message the first time
+        assert len(self.layouts) == 1
+        assert self.heard == ["play_on"]  # no reset message at the first start
 
 
 # ------------------------------------------------------------------------- a scripted game

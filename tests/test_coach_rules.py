@@ -1,7 +1,6 @@
 """The keepaway rules on constructed positions: end conditions, counter, layout, .kwy format."""
 
 import random
-from pathlib import Path
 
 import pytest
 
