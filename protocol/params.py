@@ -447,8 +447,21 @@ class ServerParam(_ParamSet):
             for name, value in fields.items():
                 if name not in _SERVER_V7_DERIVED:
                     sp.set(name, value)
-            sp.half_time = int(round(_number(fields["half_time_cycles"]) / sp._half_time_scaler()))
+            sp.half_time = _half_time_of(sp, int(_number(fields["half_time_cycles"])))
         return sp
+
+
+def _half_time_of(sp: ServerParam, cycles: int) -> int:
+    """The half_time (s) that gives ``cycles`` (the v7 message carries only the cycles): the
+    nearest whole second whose forward rounding lands on them, the plain estimate otherwise."""
+    scaler = sp._half_time_scaler()
+    guess = int(round(cycles / scaler))
+    reach = min(int(2.0 / abs(scaler)) + 2, 10_000)  # seconds per cycle, and then some
+    for d in range(reach + 1):
+        for h in (guess - d, guess + d):
+            if int(h * scaler + 0.5) == cycles:
+                return h
+    return guess
 
 
 _V7_QSTEP = "<7 quantize placeholders>"
