@@ -397,7 +397,7 @@ class ServerParam(_ParamSet):
         return int(max(self.extra_half_time, 0) * self._half_time_scaler() + 0.5)
 
     def _half_time_scaler(self) -> float:
-        step = self.simulator_step / self.slow_down_factor
+        step = self.simulator_step / self.slow_down_factor if self.slow_down_factor else 0.0
         return 1000.0 / step if step else 1e-10
 
     @property

@@ -54,7 +54,10 @@ def _value(kind):
 def test_parameters(data, version: int) -> None:
     sp, pp = ServerParam(), PlayerParam()
     for table, params in ((SERVER_PARAMS, sp), (PLAYER_PARAMS, pp)):
-        for name, kind, _d, ver in data.draw(st.lists(st.sampled_from(table), max_size=8)):
+        # only what this version's message carries (a v7 message has no synch_see_offset,
+        # yet its lcm_step depends on it)
+        carried = [entry for entry in table if entry[3] <= version]
+        for name, kind, _d, ver in data.draw(st.lists(st.sampled_from(carried), max_size=8)):
             params.set(name, data.draw(_value(kind)))
     for params in (sp, pp):
         again = type(params).from_message(params.format(version))
