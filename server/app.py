@@ -653,15 +653,15 @@ class Server:
                 s.send(THINK)
 
     def _pre_think_sees(self, s: Session, pre: list[str]) -> None:
-        """A player's sees of this cycle's visual events before the think.  Both synchronous
-        paths draw the see noise client by client in index order (a player's events in their
-        order), so that which path a cycle takes (a monitor makes every 32nd cycle take the
-        other) cannot change the game."""
-        world = self.world
+        """A player's sees of this cycle's visual events before the think (all of the same
+        state: only their noise differs).  Both synchronous paths draw the see noise client by
+        client in index order, so that which path a cycle takes (a monitor makes every 32nd
+        cycle take the other) cannot change the game."""
         p = s.obj
-        for ev in pre:
-            if p.synch_see == (ev == "synch_see") and see_timing.visual_due(p):
-                s.send(see.see_message(world, p, world.rng_see))
+        synch = pre.count("synch_see")
+        n = synch if p.synch_see else len(pre) - synch  # its ticks among the events
+        for _ in range(see_timing.ticks_due(p, n)):
+            s.send(see.see_message(self.world, p, self.world.rng_see))
 
     def _see_globals(self, events: list[str]) -> None:
         for ev in events:

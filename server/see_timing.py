@@ -94,11 +94,19 @@ def synch_see_on(p: Any) -> None:
 
 def visual_due(p: Any) -> bool:
     """One visual tick for ``p``: True when its see is to be sent now (counter reset)."""
-    p.see_count += 1
-    if p.see_count >= see_interval(p):
-        p.see_count = 0
-        return True
-    return False
+    return ticks_due(p, 1) == 1
+
+
+def ticks_due(p: Any, n: int) -> int:
+    """``n`` visual ticks for ``p`` at once: how many sees they bring, the counter left as
+    ``n`` calls of ``visual_due`` leave it (a counter at or above the interval, after a
+    narrower view, sees at its next tick)."""
+    if n <= 0:
+        return 0
+    interval = see_interval(p)
+    c = min(p.see_count, interval - 1) + n
+    p.see_count = c % interval
+    return c // interval
 
 
 def _timer_events(sp: Any, periods: int) -> list[tuple[float, str]]:

@@ -11,7 +11,7 @@ from protocol.params import PlayerParam, PlayerType, ServerParam
 from server.see import see_message
 from server.see_math import noisy_dist, quantize, rint
 from server.see_timing import (change_view, cycle_schedule, first_schedule, see_interval,
-                               synch_see_on, view_angle, visual_due)
+                               synch_see_on, ticks_due, view_angle, visual_due)
 from server.world import World
 from tests.test_senses_see_conformance import DROP, KEEP, split_objects
 
@@ -185,6 +185,24 @@ def test_focus_point_changes_the_distance_for_v18():
     (focused,) = objs(w, me, kind="((b)")
     assert plain.startswith("((b) 10 0 ")
     assert focused.startswith("((b) %g 0 " % noisy_dist(10.1, 4.9, 0.1)) and "10.1" in focused
+
+
+def test_ticks_at_once_are_ticks_one_by_one():
+    """ticks_due(p, n) (a cycle's ticks at once) leaves the counter and gives the sees that n
+    visual_due calls would, also for a counter left above a narrower view's interval."""
+    rng = random.Random(5)
+    w, a = world()
+    b = w.players[1]
+    for _ in range(2000):
+        width = rng.choice(("narrow", "normal", "wide"))
+        quality = rng.choice(("high", "low"))
+        start = rng.randrange(0, 9)
+        n = rng.randrange(0, 7)
+        for p in (a, b):
+            change_view(w.sp, p, width, quality)
+            p.see_count = start
+        one_by_one = sum(visual_due(a) for _ in range(n))
+        assert ticks_due(b, n) == one_by_one and b.see_count == a.see_count, (width, quality, start, n)
 
 
 def test_view_widths_qualities_intervals_and_cones():
