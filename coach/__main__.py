@@ -18,7 +18,7 @@ import random
 import signal
 import sys
 
-from coach.rules import KwyLog, Region
+from coach.rules import KwyWriter, Region
 from coach.runner import OPENING, KeepawayCoach
 from coach.session import SessionError, TrainerSession
 
@@ -57,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
         _say(str(e))
         session.close()
         return 1
-    log = KwyLog(args.log)
+    log = KwyWriter(args.log)
     region = Region(args.length or args.field, args.width or args.field)
     coach = KeepawayCoach(region, log, random.Random(args.seed),
                           args.wait_players if args.wait_players is not None

@@ -2,7 +2,7 @@
 
 Everything here follows rcssserver 19's ``KeepawayRef`` (src/referee.cpp) and its ``.kwy``
 logger: the region centred on (0, 0), the randomised start layout, the two end conditions and
-the log format (written by :class:`KwyLog`, read by :class:`KwyReader`).  No I/O but those
+the log format (written by :class:`KwyWriter`, read by :class:`KwyReader`).  No I/O but those
 two, no networking: callers feed positions in.
 """
 
@@ -234,7 +234,7 @@ class KwyReader:
         self.bad_lines += 1
 
 
-class KwyLog:
+class KwyWriter:
     """A ``.kwy`` writer, flushed after every line.
 
     ``append=True`` (the coach) keeps an existing file and continues its episode numbering,

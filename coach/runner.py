@@ -12,7 +12,7 @@ from __future__ import annotations
 import random
 from typing import Callable
 
-from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyLog, Region, start_layout
+from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyWriter, Region, start_layout
 from coach.session import Seen, parse_see_global, parse_team_names
 
 OPENING = ("(eye on)", "(ear on)")
@@ -29,7 +29,7 @@ class KeepawayCoach:
     ``sides`` maps team names to 'l'/'r' (from ``(team_names)``); keepers are the left team.
     """
 
-    def __init__(self, region: Region, log: KwyLog, rng: random.Random, wait_players: int,
+    def __init__(self, region: Region, log: KwyWriter, rng: random.Random, wait_players: int,
                  kickable_area: float, say: Callable[[str], None] | None = None) -> None:
         self.region = region
         self.log = log

@@ -14,7 +14,7 @@ import os
 import time as _time
 from typing import TYPE_CHECKING
 
-from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyLog, Region, start_layout
+from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyWriter, Region, start_layout
 from server.gamelog import rename_to_result
 from server.trainer import place_ball, set_play_mode
 
@@ -35,11 +35,11 @@ class KeepawayReferee:
         self.takers = 0
         self._wall_start = _time.monotonic()
         self._started = _time.localtime()
-        self.log: KwyLog | None = None
+        self.log: KwyWriter | None = None
         if sp.keepaway and sp.keepaway_logging:
             name = (sp.keepaway_log_fixed_name if sp.keepaway_log_fixed else "incomplete") + ".kwy"
             os.makedirs(sp.keepaway_log_dir or ".", exist_ok=True)
-            self.log = KwyLog(os.path.join(sp.keepaway_log_dir or ".", name), append=False)
+            self.log = KwyWriter(os.path.join(sp.keepaway_log_dir or ".", name), append=False)
 
     def play_mode_changed(self, world: "World", mode: str) -> None:
         if world.sp.keepaway and mode == "play_on" and self.episode == 0:

@@ -26,7 +26,7 @@ from pathlib import Path
 
 from hypothesis import given, settings, strategies as st
 
-from coach.rules import RESET_MESSAGE, KwyLog, Region, kwy_header, kwy_line
+from coach.rules import RESET_MESSAGE, KwyWriter, Region, kwy_header, kwy_line
 from coach.runner import OPENING, KeepawayCoach
 from server.keepaway import KeepawayReferee
 from server.trainer import accept_trainer
@@ -74,7 +74,7 @@ class SideBySide:
         w.referees.append(self.referee)
         self.builtin_kwy = directory / "builtin.kwy"
         self.coach_kwy = directory / "coach.kwy"
-        self.coach = KeepawayCoach(self.region, KwyLog(self.coach_kwy), random.Random(seed),
+        self.coach = KeepawayCoach(self.region, KwyWriter(self.coach_kwy), random.Random(seed),
                                    keepers + takers, w.sp.kickable_area)
         self.trainer, _replies = accept_trainer(w, b"(init (version 15))\0", False)
         self.heard: list[str] = []

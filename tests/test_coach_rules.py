@@ -4,7 +4,7 @@ import random
 
 import pytest
 
-from coach.rules import (KICKABLE_AREA, TURNOVER_TIME, EpisodeJudge, KwyLog, KwyReader, Region,
+from coach.rules import (KICKABLE_AREA, TURNOVER_TIME, EpisodeJudge, KwyWriter, KwyReader, Region,
                          kwy_header, kwy_line, start_layout)
 from tests.shared import CONFORMANCE
 
@@ -142,13 +142,13 @@ def test_reader_takes_complete_lines_until_final(tmp_path):
 
 def test_kwylog_appends_and_continues_numbering(tmp_path):
     p = tmp_path / "k.kwy"
-    log = KwyLog(p)
+    log = KwyWriter(p)
     log.header(3, 2, R)
     log.episode(0, 35, "o")
     log.episode(35, 80, "t")
     log.close()
     # a restarted coach goes on with the next number and does not repeat the header
-    log = KwyLog(p)
+    log = KwyWriter(p)
     log.header(3, 2, R)
     assert log.episode(100, 130, "o") == 3
     log.close()
@@ -159,7 +159,7 @@ def test_kwylog_appends_and_continues_numbering(tmp_path):
 def test_kwylog_continues_after_a_cut_line(tmp_path):
     p = tmp_path / "k.kwy"
     p.write_text(kwy_header(3, 2, R) + "1\t0\t35\t35\to\n2\t35\t80\t45\tt")
-    log = KwyLog(p)  # the coach died after writing line 2 but before its newline
+    log = KwyWriter(p)  # the coach died after writing line 2 but before its newline
     assert log.episode(80, 90, "o") == 3
     log.close()
     assert p.read_text().endswith("2\t35\t80\t45\tt\n3\t80\t90\t10\to\n")
@@ -167,7 +167,7 @@ def test_kwylog_continues_after_a_cut_line(tmp_path):
 
 def test_kwylog_is_flushed_per_episode(tmp_path):
     p = tmp_path / "k.kwy"
-    log = KwyLog(p, append=False)
+    log = KwyWriter(p, append=False)
     log.header(3, 2, R)
     log.episode(0, 10, "o")
     assert p.read_text().endswith("1\t0\t10\t10\to\n")
@@ -177,7 +177,7 @@ def test_kwylog_is_flushed_per_episode(tmp_path):
 def test_kwylog_server_mode_truncates(tmp_path):
     p = tmp_path / "k.kwy"
     p.write_text("junk\n")
-    log = KwyLog(p, append=False)
+    log = KwyWriter(p, append=False)
     log.header(1, 1, R)
     log.close()
     assert p.read_text() == kwy_header(1, 1, R)
