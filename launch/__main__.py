@@ -112,8 +112,11 @@ def cmd_plot(argv: list[str]) -> int:
     series: dict[str, list[int]] = {}
     for policy, fig in bench.items():
         rd = Path(fig.get("run_dir", ""))
-        if (rd / "keepaway.kwy").exists():
-            series[benchmarks.LABELS.get(policy, policy)] = list(read_kwy(rd / "keepaway.kwy").durations)
+        logs = [rd / "keepaway.kwy"] if (rd / "keepaway.kwy").exists() else \
+            sorted(rd.glob("seed-*/keepaway.kwy"))  # a policy measured over several seeds
+        if logs and fig.get("run_dir"):
+            series[benchmarks.LABELS.get(policy, policy)] = [
+                d for log in logs for d in read_kwy(log).durations]
     for r in a.runs:
         series[f"{r.name} (last 1000)"] = list(read_kwy(r / "keepaway.kwy").durations[-1000:])
     hist = a.hist or parent / "histogram.png"

@@ -23,16 +23,14 @@ def busy_ports(host: str, ports: list[int]) -> list[int]:
     return busy
 
 
-def free_base_port(host: str = "127.0.0.1", span: int = 3, start: int = 20000,
-                   stop: int | None = None) -> int:
+def free_base_port(host: str = "127.0.0.1", span: int = 3) -> int:
     """A base port P with P .. P+span-1 all free (a hint for the clash message and for tests).
 
-    By default it is drawn below the kernel's ephemeral range, from which the server's
-    per-client sockets and every client's socket take their ports: a base drawn inside it
-    could be taken by one of them between this check and the server's bind."""
+    It is drawn outside the kernel's ephemeral range, from which the server's per-client
+    sockets and every client's socket take their ports: a base drawn inside it could be taken
+    by one of them between this check and the server's bind."""
     import random
-    if stop is None:
-        stop = _ephemeral_low()
+    start, stop = _outside_ephemeral()
     rng = random.Random()
     for _ in range(200):
         p = rng.randrange(start, stop - span)
@@ -41,11 +39,16 @@ def free_base_port(host: str = "127.0.0.1", span: int = 3, start: int = 20000,
     raise OSError("no free port range found")
 
 
-def _ephemeral_low(default: int = 32768) -> int:
-    """The first port of the kernel's ephemeral range (Linux; 32768 elsewhere)."""
+def _outside_ephemeral() -> tuple[int, int]:
+    """[start, stop) of ports for runs: below the ephemeral range (Linux's default is
+    32768-60999), or above it when it starts too low; 20000-32768 where it is unknown."""
     try:
         with open("/proc/sys/net/ipv4/ip_local_port_range") as f:
-            low = int(f.read().split()[0])
-    except (OSError, ValueError, IndexError):
-        return default
-    return low if low > 21000 else default
+            low, high = (int(x) for x in f.read().split()[:2])
+    except (OSError, ValueError):
+        return 20000, 32768
+    if low > 21000:
+        return 20000, low
+    if high < 64000:
+        return high + 1, 65536
+    return 20000, 32768  # the whole range is ephemeral: the old default, a clash stays possible

@@ -507,6 +507,8 @@ class Server:
         if world.kicked_off and not self._timer_restarted:
             self._restart_visual_timer()
         physics.step(world)
+        if world.kicked_off and not self._timer_restarted:
+            self._restart_visual_timer()  # a referee kicked off in the step: it is schedule[0]
         self.steps += 1
         self.limits.new_cycle(self.by_addr.values())
         self.done.clear()
@@ -609,8 +611,8 @@ class Server:
             world = self.world
             if (world.time > 0 and not (self.monitors and self.steps % 32 == 0)
                     and not world.says and not world.coach_says):
+                pipelined = True  # from here on every thinker gets its (think) there
                 self._pipelined(pre)
-                pipelined = True
             else:
                 for s in self.active:
                     if s.obj.enabled:
@@ -641,13 +643,19 @@ class Server:
         while the server works)."""
         for s in self.active:
             if s.obj.enabled:
-                self._send_body(s)
-                self._pre_think_sees(s, pre)
+                try:
+                    self._send_body(s)
+                    self._pre_think_sees(s, pre)
+                except Exception as e:  # its (think) still goes: one per cycle, whatever failed
+                    _log(f"server: error composing the cycle of {s.kind} {s.addr}: {e!r}")
                 s.send(THINK)
             s.release()
         for p in self.world.players:
             p.collided = 0
-        self._see_globals(pre)
+        try:
+            self._see_globals(pre)
+        except Exception as e:
+            _log(f"server: error composing see_global: {e!r}")
         for s in self._coach_sessions():
             if s.obj.eye:
                 s.send(THINK)

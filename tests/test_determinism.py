@@ -210,3 +210,69 @@ def test_same_seed_runs_are_identical_whatever_the_start_up(tmp_path):
     end = int(ka[episodes - 1].split("\t")[2])  # the last cycle of the compared episodes
     ga, gb = ([x for x in g if int(x.split(" ", 2)[1]) <= end] for g in (ga, gb))
     assert len(ga) > end and ga == gb
+
+
+def _two_players(seed: int = 7):
+    server = Server(ServerParam(synch_mode=True), PlayerParam(), seed=seed)
+    server.loop = _Loop()
+    clients = []
+    for team in ("keepers", "takers"):
+        p = roster.add_player(server.world, team, 15.0, False)
+        c = _Client(p, ("127.0.0.1", 40000 + p.index))
+        server.player_sessions[p.index] = c
+        clients.append(c)
+    server._rebuild_active()
+    return server, clients
+
+
+def test_a_kick_off_inside_the_step_restarts_the_visual_timer_too():
+    """A referee may start play from its analysis inside the step (rcssserver's keepaway
+    auto-start); the game from the kick-off on must still not depend on the steps before."""
+    from server.trainer import set_play_mode
+
+    def game(pre: int) -> list[list[bytes]]:
+        server, clients = _two_players()
+
+        class Starter:
+            def analyse(self, world):
+                if server.steps == pre and world.play_mode == "before_kick_off":
+                    set_play_mode(world, "play_on")
+
+        server.world.referees.append(Starter())
+        for _ in range(pre):
+            server._synch_cycle()
+        for c in clients:
+            c.got.clear()
+        for _ in range(40):
+            for c in clients:
+                c.pending.append(b"(dash 60)(turn_neck 30)\0")
+            server._synch_cycle()
+        start = b"(hear 0 referee play_on)\0"
+        return [g[g.index(start):] for g in (c.got for c in clients)]
+
+    base = game(12)
+    for pre in (13, 14, 15, 40):
+        assert game(pre) == base, pre
+
+
+def test_a_failure_composing_one_player_still_sends_one_think_each(monkeypatch, capsys):
+    server, clients = _two_players()
+    for _ in range(5):
+        server._synch_cycle()
+    server.world.change_play_mode("play_on")
+    for _ in range(3):
+        server._synch_cycle()
+    for c in clients:
+        c.got.clear()
+    real = Server._pre_think_sees
+
+    def fail_for_takers(self, s, pre):
+        if s.obj.side == "r":
+            raise RuntimeError("boom")
+        return real(self, s, pre)
+
+    monkeypatch.setattr(Server, "_pre_think_sees", fail_for_takers)
+    server._synch_cycle()
+    assert [c.got.count(b"(think)\0") for c in clients] == [1, 1]
+    assert server.thinking and set(server.awaiting) == set(clients)
+    assert "boom" in capsys.readouterr().err

@@ -273,13 +273,14 @@ def test_external_keeper_slot_is_waited_for(stack):
             ext.wait(5)
 
 
-def test_free_base_port_stays_below_the_ephemeral_range():
+def test_free_base_port_stays_out_of_the_ephemeral_range():
     """Sockets of a running server and its clients take ephemeral ports: a base port drawn
     among them could be taken between the check and the server's bind."""
-    from launch.ports import _ephemeral_low
+    from launch.ports import _outside_ephemeral
 
-    low = _ephemeral_low()
-    assert 21000 < low <= 65535
+    start, stop = _outside_ephemeral()
+    low, high = (int(x) for x in open("/proc/sys/net/ipv4/ip_local_port_range").read().split())
+    assert stop <= low or start > high
     for _ in range(20):
         p = free_base_port()
-        assert 20000 <= p and p + 2 < low
+        assert start <= p and p + 2 < stop
