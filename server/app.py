@@ -45,6 +45,13 @@ def _log_text(data: bytes) -> str:
     return data.split(b"\0", 1)[0].decode("latin-1")
 
 
+def _tick_counts(events: list[str]) -> tuple[int, int]:
+    """(timer ticks, synch-see moments) among a cycle's visual events: what a non-synch and a
+    synch-see player count."""
+    synch = events.count("synch_see")
+    return len(events) - synch, synch
+
+
 def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
@@ -492,23 +499,25 @@ class Server:
         """The simulation step and everything sent right after it; returns this cycle's
         remaining timed events (visual ticks, synch see, think) as (ms after the step, event)."""
         events = self._advance()
+        self._send_bodies_and_hear()
+        return events
+
+    def _send_bodies_and_hear(self) -> None:
+        """Every player's sense_body (collision bits then cleared), then what was said."""
         for s in self.active:
             if s.obj.enabled:
                 self._send_body(s)
         for p in self.world.players:
             p.collided = 0
         self._deliver_hear()
-        return events
 
     def _advance(self) -> list[tuple[int, str]]:
         """The step itself, the monitors' show and the referee's messages; returns the
         cycle's timed events."""
         world = self.world
-        if world.kicked_off and not self._timer_restarted:
-            self._restart_visual_timer()
+        self._restart_visual_timer()
         physics.step(world)
-        if world.kicked_off and not self._timer_restarted:
-            self._restart_visual_timer()  # a referee kicked off in the step: it is schedule[0]
+        self._restart_visual_timer()  # a referee kicked off in the step: it is schedule[0]
         self.steps += 1
         self.limits.new_cycle(self.by_addr.values())
         self.done.clear()
@@ -529,7 +538,10 @@ class Server:
         is drawn from the see generator, re-seeded at this moment.  rcssserver takes the
         phases from how many steps passed while the clients connected, i.e. from process
         start-up timing; they last the whole run and move the benchmark figures by more than a
-        second, so here they vary with the seed and nothing else (docs/determinism.md)."""
+        second, so here they vary with the seed and nothing else (docs/determinism.md).
+        Called wherever a kick-off may just have happened; does nothing otherwise."""
+        if self._timer_restarted or not self.world.kicked_off:
+            return
         self._timer_base = self.steps
         self._timer_restarted = True
         self._post_think = []
@@ -562,9 +574,8 @@ class Server:
 
     def send_see_global(self) -> None:
         world = self.world
-        for s in self._coach_sessions():
-            if s.obj.eye:
-                s.send(s.obj.see_global(world))
+        for s in self._thinking_coaches():
+            s.send(s.obj.see_global(world))
 
     # ------------------------------------------------------------------ synchronous mode
 
@@ -596,8 +607,7 @@ class Server:
                     if (0, addr) not in self.by_addr:
                         self._init_player(addr, team, version, goalie)
             self.run_buffered()
-            if self.world.kicked_off and not self._timer_restarted:
-                self._restart_visual_timer()
+            self._restart_visual_timer()
             for ev in self._post_think:
                 self.event(ev)
             events = self._advance()
@@ -614,15 +624,11 @@ class Server:
                 pipelined = True  # from here on every thinker gets its (think) there
                 self._pipelined(pre)
             else:
+                self._send_bodies_and_hear()
+                ticks = _tick_counts(pre)
                 for s in self.active:
                     if s.obj.enabled:
-                        self._send_body(s)
-                for p in world.players:
-                    p.collided = 0
-                self._deliver_hear()
-                for s in self.active:
-                    if s.obj.enabled:
-                        self._pre_think_sees(s, pre)
+                        self._pre_think_sees(s, ticks)
                 self._see_globals(pre)
         except Exception as e:  # keep the cycle going whatever a module raised
             _log(f"server: error in step {self.world.time}: {e!r}")
@@ -641,11 +647,12 @@ class Server:
         pre-think events and (think), then its datagrams leave at once, so that it thinks
         while the server composes the next players' sees (the second core is not left idle
         while the server works)."""
+        ticks = _tick_counts(pre)
         for s in self.active:
             if s.obj.enabled:
                 try:
                     self._send_body(s)
-                    self._pre_think_sees(s, pre)
+                    self._pre_think_sees(s, ticks)
                 except Exception as e:  # its (think) still goes: one per cycle, whatever failed
                     _log(f"server: error composing the cycle of {s.kind} {s.addr}: {e!r}")
                 s.send(THINK)
@@ -656,19 +663,16 @@ class Server:
             self._see_globals(pre)
         except Exception as e:
             _log(f"server: error composing see_global: {e!r}")
-        for s in self._coach_sessions():
-            if s.obj.eye:
-                s.send(THINK)
+        for s in self._thinking_coaches():
+            s.send(THINK)
 
-    def _pre_think_sees(self, s: Session, pre: list[str]) -> None:
+    def _pre_think_sees(self, s: Session, ticks: tuple[int, int]) -> None:
         """A player's sees of this cycle's visual events before the think (all of the same
         state: only their noise differs).  Both synchronous paths draw the see noise client by
         client in index order, so that which path a cycle takes (a monitor makes every 32nd
         cycle take the other) cannot change the game."""
         p = s.obj
-        synch = pre.count("synch_see")
-        n = synch if p.synch_see else len(pre) - synch  # its ticks among the events
-        for _ in range(see_timing.ticks_due(p, n)):
+        for _ in range(see_timing.ticks_due(p, ticks[1] if p.synch_see else ticks[0])):
             s.send(see.see_message(self.world, p, self.world.rng_see))
 
     def _see_globals(self, events: list[str]) -> None:
@@ -686,10 +690,13 @@ class Server:
     def _thinkers(self) -> set[Session]:
         """Who gets (think) and must answer (done): enabled players and coaches with eye on."""
         awaiting = {s for s in self.active if s.obj.enabled}
-        for s in self._coach_sessions():
-            if s.obj.eye:
-                awaiting.add(s)
+        awaiting.update(self._thinking_coaches())
         return awaiting
+
+    def _thinking_coaches(self) -> list[Session]:
+        """The trainer and online coaches with eye on: they get see_global, and in synchronous
+        mode (think), and are waited for."""
+        return [s for s in self._coach_sessions() if s.obj.eye]
 
     def _await_thinkers(self) -> None:
         """(think) has gone out: wait for every (done), with the missed-cycle timeout."""

@@ -19,14 +19,16 @@ import re
 import sys
 from pathlib import Path
 
+from launch.kwy import read_kwy
+
 _GAME = ("(show ", "(playmode ", "(team ")
 _OBJ = re.compile(r"\(\((b|[lr] \d+)\)")
 
 
-def episodes(path: Path) -> list[tuple[str, ...]]:
-    """The ``.kwy`` episode lines as (number, start, end, duration, code); comments skipped."""
-    with open(path, encoding="latin-1") as f:
-        return [tuple(line.rstrip("\n").split("\t")) for line in f if line[:1].isdigit()]
+def episodes(path: Path) -> list[tuple]:
+    """The ``.kwy`` episodes as (number, start, end, duration, code), by the project's reader."""
+    k = read_kwy(path)
+    return list(zip(k.numbers, k.starts, k.ends, k.durations, k.codes))
 
 
 def kwy_diff(a: Path, b: Path) -> str:

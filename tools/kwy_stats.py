@@ -16,19 +16,14 @@ import math
 import statistics
 import sys
 
+from launch.kwy import read_kwy
+
 CYCLE_S = 0.1
 
 
 def lengths(path: str) -> list[float]:
-    """Episode durations in seconds (field 4 of each data line)."""
-    out = []
-    with open(path, encoding="latin-1") as f:
-        for line in f:
-            if line[:1].isdigit():
-                fields = line.split("\t")
-                if len(fields) == 5:
-                    out.append(int(fields[3]) * CYCLE_S)
-    return out
+    """Episode durations in seconds, read by the project's one .kwy reader."""
+    return [d * CYCLE_S for d in read_kwy(path).durations]
 
 
 def mean_ci(xs: list[float]) -> str:
