@@ -50,14 +50,21 @@ def in_cone(origin: complex, target: complex, p: complex, ratio: float) -> bool:
     origin than the target is, and its perpendicular distance is below ``ratio`` times the
     projection's distance from the origin.
     """
+    w = p - origin
+    return any_in_cone(origin, target, ((w, abs(w)),), ratio)
+
+
+def any_in_cone(origin: complex, target: complex, offsets, ratio: float) -> bool:
+    """:func:`in_cone` for several points at once, given as ``(p - origin, abs(p - origin))``
+    pairs: GetOpen tests the same takers against 25 targets and computes their offsets once."""
     d = target - origin
     ld = abs(d)
     if ld == 0.0:
         return False
     u = d / ld
-    w = p - origin
-    along = w.real * u.real + w.imag * u.imag
-    if along <= 0.0 or along >= ld or abs(w) >= ld:
-        return False
-    perp = abs(w.imag * u.real - w.real * u.imag)
-    return perp < ratio * along
+    ux, uy = u.real, u.imag
+    for w, lw in offsets:
+        along = w.real * ux + w.imag * uy
+        if 0.0 < along < ld and lw < ld and abs(w.imag * ux - w.real * uy) < ratio * along:
+            return True
+    return False

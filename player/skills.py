@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from player.actions import Actions
-from player.geometry import angle_of, norm_angle, polar
+from player.geometry import angle_of, any_in_cone, norm_angle, polar
 from player.physics import (DashTable, ball_path, cycles_to_point, dash_power_to, first_intercept,
                             kick_rate, turn_moment)
 from player.worldmodel import Mobile, WorldModel
@@ -377,8 +377,8 @@ class Skills:
         """GetOpen: go to the least congested grid point of the region open for a pass from ``origin``.
 
         Congestion only grows as terms are added, so a point's sum stops once it reaches the best
-        so far; the pass-lane test (geometry.in_cone, written out) reuses each taker's offset
-        from the origin across the grid.
+        so far; the pass-lane test (geometry.any_in_cone) reuses each taker's offset from the
+        origin across the grid.
         """
         wm = self.wm
         others = [o.pos for o in wm.usable_mates()]
@@ -397,20 +397,8 @@ class Skills:
                         break
             if score >= best_score:
                 continue
-            d = pt - origin
-            ld = abs(d)
-            if ld != 0.0:
-                u = d / ld
-                ux, uy = u.real, u.imag
-                blocked = False
-                for w, lw in lanes:
-                    along = w.real * ux + w.imag * uy
-                    if (0.0 < along < ld and lw < ld
-                            and abs(w.imag * ux - w.real * uy) < CONE_RATIO * along):
-                        blocked = True
-                        break
-                if blocked:
-                    continue
+            if any_in_cone(origin, pt, lanes, CONE_RATIO):
+                continue
             best, best_score = pt, score
         if abs(best - wm.pos) < 1.5:
             self.turn_to_angle(act, angle_of(wm.ball.pos - wm.pos))

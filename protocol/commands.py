@@ -553,7 +553,7 @@ def _parse_fast(data: bytes) -> list | None:
 
     Such text lexes to exactly these tokens (an integer token becomes float(int), a real
     float(text)), so the result equals :func:`_parse_full`'s; anything else returns None and
-    takes the full lexer and grammar.  A player's datagram takes ~2 us here instead of ~10."""
+    takes the full lexer and grammar.  A player's datagram takes ~4 us here instead of ~11."""
     out = []
     pos, n = 0, len(data)
     match = _FAST_CMD.match
