@@ -1,6 +1,7 @@
 """``python -m launch [options]``: run an experiment;
 ``python -m launch plot RUN [RUN ...]``: learning curves of several trials and the histogram;
-``python -m launch bench-policies [options]``: measure the benchmark keeper policies."""
+``python -m launch bench-policies [options]``: measure the benchmark keeper policies;
+``python -m launch evaluate RUN [RUN ...]``: learned weights against them, on common seeds."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ def run_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m launch",
         description="Start a keepaway experiment (server, coach, keepers, takers), watch it, and "
-                    "leave a run directory. Subcommands: 'plot RUN...', 'bench-policies'.")
+                    "leave a run directory. Subcommands: 'plot RUN...', 'bench-policies', 'evaluate RUN...'.")
     add_run_arguments(p)
     return p
 
@@ -40,8 +41,9 @@ def cmd_bench_policies(argv: list[str]) -> int:
     p.add_argument("--policies", nargs="+", choices=benchmarks.BENCH_POLICIES,
                    default=list(benchmarks.BENCH_POLICIES))
     p.add_argument("--seeds", type=int, default=4,
-                   help="runs per policy, each with its own seed (and so its own see phases); "
-                        "the interval comes from the spread of their means (default 4)")
+                   help="runs per policy, each with its own seed (and so its own see phases), "
+                        "the same seeds for every policy; the interval comes from the spread "
+                        "of their means (default 4)")
     p.add_argument("--runs-root", type=Path, default=Path("runs"))
     p.set_defaults(episodes=300)
     base = p.parse_args(argv)
@@ -53,13 +55,13 @@ def cmd_bench_policies(argv: list[str]) -> int:
         base.seed = int.from_bytes(os.urandom(3), "little")
     key = benchmarks.bench_key(base.keepers, base.takers, base.field, base.taker_policy, base.synch)
     status = 0
-    for i, policy in enumerate(base.policies):
+    for policy in base.policies:
         runs = []
         root = base.run_dir / policy if base.run_dir else base.runs_root / "benchmarks" / key / policy
         for j in range(base.seeds):
             a = copy.deepcopy(base)
             a.keeper_policy, a.learn = policy, False
-            a.seed = base.seed + 1000 * i + j
+            a.seed = base.seed + j  # common seeds: policies meet the same see phases
             a.run_dir = root / f"seed-{a.seed}"
             finish(a)
             if (a.run_dir / "keepaway.kwy").exists():
@@ -131,6 +133,9 @@ def main(argv: list[str] | None = None) -> int:
         return cmd_plot(argv[1:])
     if argv and argv[0] == "bench-policies":
         return cmd_bench_policies(argv[1:])
+    if argv and argv[0] == "evaluate":
+        from launch import evaluate
+        return evaluate.main(argv[1:])
     return cmd_run(argv)
 
 

@@ -66,7 +66,8 @@ _T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8
 """Student's t, two-sided 95 %, by degrees of freedom."""
 
 
-def _t95(df: int) -> float:
+def t95(df: int) -> float:
+    """The two-sided 95 % t quantile for ``df`` degrees of freedom (1.96 beyond 30)."""
     if df in _T95:
         return _T95[df]
     below = [k for k in _T95 if k < df]
@@ -86,7 +87,7 @@ def summarize_seeds(runs: list) -> dict:
     mean = sum(means) / k
     sd = math.sqrt(sum((m - mean) ** 2 for m in means) / (k - 1))
     return {"episodes": sum(r["episodes"] for r in per), "mean_s": round(mean, 4),
-            "ci95_s": round(_t95(k - 1) * sd / math.sqrt(k), 4), "seeds": k,
+            "ci95_s": round(t95(k - 1) * sd / math.sqrt(k), 4), "seeds": k,
             "seed_means_s": means}
 
 

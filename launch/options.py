@@ -136,6 +136,7 @@ def config_dict(args: argparse.Namespace, commands: dict[str, list[str]]) -> dic
         "max_restarts": args.max_restarts, "referee": args.referee,
         "load_weights": str(args.load_weights or ""),
         "freeze_keepers": list(args.freeze_keepers),
+        "server_arg": list(args.server_arg), "keeper_arg": list(args.keeper_arg),
     }
     return {"run": run, "commands": {k: v for k, v in commands.items()}}
 
