@@ -20,7 +20,7 @@ import math
 import statistics
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from launch import benchmarks
 from launch.kwy import read_kwy
@@ -75,24 +75,31 @@ def _argv(cfg: dict[str, Any], a: argparse.Namespace, seed: int, run_dir: Path,
     return argv
 
 
-def _measure(run_dir: Path, episodes: int, play) -> float | None:
-    """Mean episode length (s) in ``run_dir``, played first (``play(run_dir)``) unless it
-    already holds ``episodes`` episodes; None when the run ended without one."""
+def _measure(run_dir: Path, episodes: int, play: Callable[[], None]) -> float | None:
+    """Mean episode length (s) in ``run_dir``, played first (``play()``) unless it already
+    holds ``episodes`` episodes; None when the run ended without one."""
     log = run_dir / "keepaway.kwy"
     got = read_kwy(log).durations if log.exists() else []
     if len(got) < episodes:
         log.unlink(missing_ok=True)  # an interrupted measurement starts again
-        play(run_dir)
+        play()
         got = read_kwy(log).durations if log.exists() else []
     return sum(got) / len(got) * 0.1 if got else None
 
 
-def evaluate(a: argparse.Namespace) -> dict[str, Any]:
-    """Play every (policy, seed) not yet measured and summarise (see ``table``)."""
+def _play(argv: list[str], what: str, run_dir: Path) -> None:
+    """One evaluation run through the launcher; a failed one stops the evaluation."""
     from launch.__main__ import run_parser
     from launch.options import finish
     from launch.run import execute
 
+    status = execute(finish(run_parser().parse_args(argv)))
+    if status != 0:
+        raise SystemExit(f"evaluate: {what} failed (exit {status}); see {run_dir}")
+
+
+def evaluate(a: argparse.Namespace) -> dict[str, Any]:
+    """Play every (policy, seed) not yet measured and summarise (see ``table``)."""
     cfgs = {r: run_config(r) for r in a.runs}
     first = cfgs[a.runs[0]]
     for r, c in cfgs.items():
@@ -106,27 +113,21 @@ def evaluate(a: argparse.Namespace) -> dict[str, Any]:
         (r.name if names.count(r.name) == 1 else str(r), "learned", r / "weights", cfgs[r])
         for r in a.runs]
     entries += [(pol, pol, None, first) for pol in a.against]
-    total = len(entries) * len(seeds)
+    total, done = len(entries) * len(seeds), 0
     means: dict[str, dict[int, float]] = {}
     for label, policy, weights, cfg in entries:
         means[label] = {}
         for seed in seeds:
-            argv = _argv(cfg, a, seed, Path(), policy, weights)
-
-            def play(run_dir: Path, argv=argv, label=label, seed=seed) -> None:
-                argv[argv.index("--run-dir") + 1] = str(run_dir)
-                status = execute(finish(run_parser().parse_args(argv)))
-                if status != 0:
-                    raise SystemExit(f"evaluate: {label}, seed {seed} failed (exit {status}); "
-                                     f"see {run_dir}")
-
-            m = _measure(a.out / label.replace("/", "_") / f"seed-{seed}", a.episodes, play)
+            d = a.out / label.replace("/", "_") / f"seed-{seed}"
+            argv = _argv(cfg, a, seed, d, policy, weights)
+            m = _measure(d, a.episodes, lambda: _play(argv, f"{label}, seed {seed}", d))
             if m is not None:
                 means[label][seed] = m
+            done += 1
             if not a.quiet:
-                n = sum(len(v) for v in means.values())
                 print(f"evaluate: {label}, seed {seed}: "
-                      f"{'no episodes' if m is None else f'{m:.2f} s'} ({n}/{total})", flush=True)
+                      f"{'no episodes' if m is None else f'{m:.2f} s'} ({done}/{total})",
+                      flush=True)
     return summarize(means, seeds, a.episodes, [e[0] for e in entries if e[1] == "learned"],
                      list(a.against), {k: first.get(k) for k in TASK_KEYS})
 
