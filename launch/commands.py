@@ -37,7 +37,8 @@ def server_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
         k, _, v = a.partition("=")
         params[k.removeprefix("server::")] = v
     return [sys.executable, "-m", "server", *(f"server::{k}={v}" for k, v in params.items()),
-            "--host", args.host, "--seed", str(args.seed)]
+            "--host", args.host, "--seed", str(args.seed),
+            "--think-timeout", f"{args.think_timeout:g}"]
 
 
 def coach_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:

@@ -87,6 +87,10 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
                    help="leave K keeper slots for players started elsewhere")
     r.add_argument("--external-takers", type=int, default=0, metavar="K",
                    help="leave K taker slots for players started elsewhere")
+    r.add_argument("--think-timeout", type=float, default=1.25, metavar="SECONDS",
+                   help="synchronous mode: how long the server waits for every player's (done) "
+                        "before it counts the cycle as missed (default 1.25, rcssserver's); "
+                        "longer keeps a seeded run reproducible on a busy machine")
     r.add_argument("--max-restarts", type=int, default=5,
                    help="restarts allowed per process before the run stops (default 5)")
     r.add_argument("--game-log", action="store_true", help="write game.rcg in the run directory")
@@ -111,6 +115,8 @@ def finish(args: argparse.Namespace) -> argparse.Namespace:
     if args.freeze_keepers and args.load_weights is None:
         raise SystemExit("launch: --freeze-keepers needs --load-weights DIR (frozen keepers play "
                          "learned weights)")
+    if not args.think_timeout > 0:
+        raise SystemExit("launch: --think-timeout must be positive")
     for a in args.server_arg:
         if "=" not in a:
             raise SystemExit(f"launch: --server-arg {a!r} is not NAME=VALUE")
@@ -137,6 +143,7 @@ def config_dict(args: argparse.Namespace, commands: dict[str, list[str]]) -> dic
         "load_weights": str(args.load_weights or ""),
         "freeze_keepers": list(args.freeze_keepers),
         "server_arg": list(args.server_arg), "keeper_arg": list(args.keeper_arg),
+        "think_timeout": args.think_timeout,
     }
     return {"run": run, "commands": {k: v for k, v in commands.items()}}
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import shutil
 import signal
 import sys
@@ -260,11 +261,31 @@ class Run:
         bench = benchmarks.load(self.dir.parent, key) if key else {}
         drew = plots.learning_curves([self.dir], self.dir / "curve.png", bench)
         log = self.kwy
+        missed, first = missed_cycles(self.dir / "server.log")
+        if missed and self.args.synch:
+            self.warn(f"the server reported {missed} missed cycle{'s' * (missed > 1)} (the "
+                      f"first at time {first}): from there the game depended on how fast the "
+                      f"processes answered, so a rerun with seed {self.args.seed} will part from "
+                      f"this one; --think-timeout waits longer (now {self.args.think_timeout:g} "
+                      "s; docs/determinism.md)")
         mean = log.mean_seconds(last=100)
         self.say(f"launch: {log.episodes} episodes, {log.sim_hours:.3f} simulated hours, "
                  f"mean of the last 100 {mean if mean is None else round(mean, 2)} s; "
                  f"wrote {self.dir / 'curve.csv'}"
                  + (f" and curve.png" if drew else " (pip install -e '.[plot]' for curve.png)"))
+
+
+_MISSED = re.compile(r"Someone missed a cycle .* at time (\d+)")
+
+
+def missed_cycles(server_log: Path) -> tuple[int, int | None]:
+    """(how many cycles the server reported missed, the time of the first) from its log."""
+    try:
+        text = server_log.read_text(errors="replace")
+    except OSError:
+        return 0, None
+    times = [int(m.group(1)) for m in _MISSED.finditer(text)]
+    return len(times), (times[0] if times else None)
 
 
 def execute(args: argparse.Namespace) -> int:

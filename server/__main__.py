@@ -34,7 +34,15 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--max-missed", type=int, default=20, metavar="N",
                     help="synchronous mode: shut down after more than N consecutive missed "
                          "cycles, as rcssserver does (0 = never)")
-    return ap.parse_args(argv)
+    ap.add_argument("--think-timeout", type=float, default=1.25, metavar="SECONDS",
+                    help="synchronous mode: how long a cycle waits for every (done) before it "
+                         "counts as missed and goes on (default 1.25, rcssserver's). A missed "
+                         "cycle makes the game depend on machine load; a longer wait keeps a "
+                         "seeded run reproducible on a busy machine")
+    a = ap.parse_args(argv)
+    if not a.think_timeout > 0:
+        ap.error("--think-timeout must be positive")
+    return a
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -56,7 +64,8 @@ def main(argv: list[str] | None = None) -> int:
     from .gamelog import Logs
 
     async def run() -> None:
-        server = Server(sp, pp, seed, a.host, a.max_missed, limits=limits)
+        server = Server(sp, pp, seed, a.host, a.max_missed, limits=limits,
+                        think_timeout=a.think_timeout)
         server.logs = Logs(server.world)
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGTERM, signal.SIGINT):

@@ -61,10 +61,12 @@ class Server:
 
     def __init__(self, sp: ServerParam, pp: PlayerParam, seed: int, host: str = "127.0.0.1",
                  max_missed: int = 20, logs: Any = None,
-                 limits: LimitParams | None = None) -> None:
+                 limits: LimitParams | None = None,
+                 think_timeout: float = MISSED_TIMEOUT) -> None:
         self.sp = sp
         self.host = host
         self.max_missed = max_missed
+        self.think_timeout = think_timeout
         self.limits = Limits(limits if limits is not None else LimitParams())
         hetero_seed = pp.random_seed if pp.random_seed >= 0 else seed
         types = generate_player_types(sp, pp, hetero_seed)
@@ -709,7 +711,7 @@ class Server:
             # not spin a core (rcssserver busy-loops here).
             self.loop.call_later(0.01, self.synch_cycle)
             return
-        self._deadline = self.loop.time() + MISSED_TIMEOUT
+        self._deadline = self.loop.time() + self.think_timeout
         if self._timeout is None:
             self._timeout = self.loop.call_at(self._deadline, self._watchdog)
 

@@ -50,3 +50,24 @@ def test_runs_with_adjacent_seeds_share_no_process_seed(tmp_path):
     s41, s42 = seeds(41), seeds(42)
     assert len(set(s41)) == 6 and not set(s41) & set(s42)
     assert seeds(41) == s41                                   # still reproducible
+
+
+def test_think_timeout_reaches_the_server_and_missed_cycles_are_reported(tmp_path):
+    """--think-timeout is passed to the server (rcssserver's 1.25 s by default, a bad value
+    refused); at the end a run counts the missed cycles its server logged, the first one's
+    time included, because from that cycle on the seed no longer fixes the game."""
+    from launch.run import missed_cycles
+
+    argv = commands.server_argv(_args(), tmp_path)
+    assert argv[argv.index("--think-timeout") + 1] == "1.25"
+    argv = commands.server_argv(_args("--think-timeout", "10"), tmp_path)
+    assert argv[argv.index("--think-timeout") + 1] == "10"
+    with pytest.raises(SystemExit, match="positive"):
+        _args("--think-timeout", "0")
+    log = tmp_path / "server.log"
+    assert missed_cycles(log) == (0, None)  # no log yet
+    log.write_text("Simulator Random Seed: 1\n"
+                   "Someone missed a cycle (keepers 2) at time 1234\n"
+                   "A player disconnected : (keepers 2)\n"
+                   "Someone missed a cycle (keepers 2, takers 1) at time 1235\n")
+    assert missed_cycles(log) == (2, 1234)

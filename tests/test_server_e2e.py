@@ -126,6 +126,50 @@ def test_synchronous_steps_wait_for_every_done(start_server, client_factory):
     assert int(nxt.split()[1]) == int(body_a.split()[1]) + 1
 
 
+def test_think_timeout_sets_the_wait_for_the_dones(start_server, client_factory):
+    """--think-timeout: with 3 s, a (done) 1.6 s late is waited for (rcssserver's 1.25 s would
+    have missed the cycle and gone on without it); with 0.3 s a silent player holds a cycle
+    for about 0.3 s only."""
+    for timeout, late in (("3", 1.6), ("0.3", None)):
+        s = start_server("server::synch_mode=true", "server::coach=true",
+                         "--think-timeout", timeout)
+        t = client_factory(s.coach_port)
+        _trainer(t)
+        a, b = client_factory(s.port, timeout=5.0), client_factory(s.port, timeout=5.0)
+        _join(a, "A")
+        _join(b, "A")
+        t.send("(change_mode play_on)")
+        t.send("(eye off)")
+        for _ in range(5):
+            _think(a)
+            _think(b)
+        body_a = _think(a)
+        b.until("(think)")
+        t0 = time.monotonic()
+        if late is not None:
+            time.sleep(late)
+            b.send("(done)")
+        nxt = a.until("(sense_body")
+        waited = time.monotonic() - t0
+        assert int(nxt.split()[1]) == int(body_a.split()[1]) + 1
+        if late is not None:
+            assert waited >= late
+            time.sleep(0.2)
+            assert not [ln for ln in s.lines if "missed a cycle" in ln]
+        else:
+            assert 0.2 < waited < 1.0
+            assert _wait_line(s, "missed a cycle")
+
+
+def _wait_line(s, text: str, timeout: float = 3.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if any(text in ln for ln in s.lines):
+            return True
+        time.sleep(0.05)
+    return False
+
+
 def test_bye_reconnect_and_disconnect(start_server, client_factory):
     s = start_server("server::synch_mode=false")
     a = client_factory(s.port)
