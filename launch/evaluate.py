@@ -110,8 +110,8 @@ def evaluate(a: argparse.Namespace) -> dict[str, Any]:
     seeds = [a.seed + j for j in range(a.seeds)]
     names = [r.name for r in a.runs]
     entries: list[tuple[str, str, Path | None, dict[str, Any]]] = [
-        (r.name if names.count(r.name) == 1 else str(r), "learned", r / "weights", cfgs[r])
-        for r in a.runs]
+        (r.name if names.count(r.name) == 1 and r.name not in benchmarks.BENCH_POLICIES
+         else str(r), "learned", r / "weights", cfgs[r]) for r in a.runs]
     entries += [(pol, pol, None, first) for pol in a.against]
     total, done = len(entries) * len(seeds), 0
     means: dict[str, dict[int, float]] = {}
