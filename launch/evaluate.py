@@ -9,7 +9,8 @@ those paired differences lies above zero.
 
 Every (policy, seed) is a run directory of its own under ``--out``; one that already holds its
 episodes is read, not played again, so an interrupted evaluation goes on where it stopped.
-Results: ``evaluation.json`` and ``evaluation.md`` (a table) in ``--out``.
+Results: ``evaluation.json``, ``evaluation.md`` (a table) and ``evaluation.png`` (with the
+``plot`` extra) in ``--out``.
 """
 
 from __future__ import annotations
@@ -204,6 +205,9 @@ def main(argv: list[str]) -> int:
     (a.out / "evaluation.json").write_text(json.dumps(result, indent=1, sort_keys=True))
     text = table(result)
     (a.out / "evaluation.md").write_text(text)
+    from launch import plots
+    drew = plots.evaluation(result, a.out / "evaluation.png")
     print(text, end="")
-    print(f"evaluate: wrote {a.out / 'evaluation.md'} and evaluation.json")
+    print(f"evaluate: wrote {a.out / 'evaluation.md'}, evaluation.json"
+          + (" and evaluation.png" if drew else " (pip install -e '.[plot]' for evaluation.png)"))
     return 0

@@ -81,3 +81,30 @@ def histograms(series: dict[str, list[int]], out: Path, bin_s: float = 1.0,
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return True
+
+
+def evaluation(result: dict, out: Path) -> bool:
+    """``launch evaluate``'s figures: each policy's mean over the seeds (bar, 95 % interval)
+    with its per-seed means as dots joined across policies, since the seeds are common and the
+    lines show what the pairing removes."""
+    plt = _pyplot()
+    if plt is None:
+        return False
+    pols = list(result["policies"])
+    seeds = result["seeds"]
+    fig, ax = plt.subplots(figsize=(1.2 * len(pols) + 2.5, 4.5))
+    xs = np.arange(len(pols))
+    means = [result["policies"][p]["mean_s"] for p in pols]
+    errs = [result["policies"][p]["ci95_s"] for p in pols]
+    ax.bar(xs, means, yerr=errs, capsize=4, color="#9ecae1", edgecolor="#3182bd")
+    for s in seeds:
+        ys = [result["policies"][p]["seed_means_s"].get(s, np.nan) for p in pols]
+        ax.plot(xs, ys, "o-", color="0.4", lw=0.6, ms=3, alpha=0.7)
+    ax.set_xticks(xs, [benchmarks.LABELS.get(p, p) for p in pols], rotation=20, ha="right")
+    ax.set_ylabel("Mean episode duration (seconds)")
+    ax.set_title(f"Frozen greedy play, {len(seeds)} common seeds x "
+                 f"{result['episodes_per_seed']} episodes")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return True

@@ -73,6 +73,8 @@ def test_evaluate_end_to_end(tmp_path):
     assert "--no-learn" in (out / "learner" / "seed-500" / "config.toml").read_text()
     assert res["paired"]["learner"]["hold"]["seeds"] == 2
     assert "| learner |" in (out / "evaluation.md").read_text()
+    from launch import plots
+    assert (out / "evaluation.png").exists() == plots.have_matplotlib()
     assert (run / "weights" / "keeper-1.w").exists()  # the evaluated run is left as it was
 
     # the same seed, the same game: Always Hold once more on seed 500 in another directory
