@@ -77,14 +77,16 @@ def _argv(cfg: dict[str, Any], a: argparse.Namespace, seed: int, run_dir: Path,
 
 
 def _measure(run_dir: Path, episodes: int, play: Callable[[], None]) -> float | None:
-    """Mean episode length (s) in ``run_dir``, played first (``play()``) unless it already
-    holds ``episodes`` episodes; None when the run ended without one."""
+    """Mean length (s) of the first ``episodes`` episodes in ``run_dir``, played first
+    (``play()``) unless it already holds them; None when the run ended without one.  The first
+    ``episodes`` only, so that the figure depends on the seed and nothing else."""
     log = run_dir / "keepaway.kwy"
     got = read_kwy(log).durations if log.exists() else []
     if len(got) < episodes:
         log.unlink(missing_ok=True)  # an interrupted measurement starts again
         play()
         got = read_kwy(log).durations if log.exists() else []
+    got = got[:episodes]  # the launcher may log an episode or two more while it stops
     return sum(got) / len(got) * 0.1 if got else None
 
 

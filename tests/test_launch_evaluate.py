@@ -105,3 +105,23 @@ def test_runs_of_different_tasks_are_refused(tmp_path, capsys):
     (tmp_path / "c").mkdir()
     with pytest.raises(SystemExit, match="no readable config.toml"):
         evaluate.main([str(tmp_path / "c")])
+
+
+def test_a_measurement_uses_its_first_episodes_and_is_played_only_when_short(tmp_path):
+    """The launcher may log an episode or two more while it stops: only the first N count
+    (so the figure depends on the seed alone); a run with fewer than N is played again."""
+    d = tmp_path / "seed-1"
+    d.mkdir()
+    rows = "".join(f"{i}\t{10 * i}\t{10 * i + c}\t{c}\tt\n" for i, c in enumerate((50, 70, 90, 11), 1))
+    (d / "keepaway.kwy").write_text("# Keepers: 3\n" + rows)
+    played = []
+    assert evaluate._measure(d, 3, lambda: played.append(1)) == pytest.approx(7.0)
+    assert not played
+
+    def play():  # a short log is removed and played again
+        assert not (d / "keepaway.kwy").exists()
+        played.append(1)
+        (d / "keepaway.kwy").write_text("# Keepers: 3\n" + rows + "5\t100\t130\t30\to\n")
+
+    assert evaluate._measure(d, 5, play) == pytest.approx((50 + 70 + 90 + 11 + 30) / 50)
+    assert played == [1]
