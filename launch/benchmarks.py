@@ -83,12 +83,22 @@ def summarize_seeds(runs: list) -> dict:
         out["seeds"] = len(per)
         return out
     means = [r["mean_s"] for r in per]
-    k = len(means)
-    mean = sum(means) / k
-    sd = math.sqrt(sum((m - mean) ** 2 for m in means) / (k - 1))
+    mean, half = mean_t95(means)
     return {"episodes": sum(r["episodes"] for r in per), "mean_s": round(mean, 4),
-            "ci95_s": round(t95(k - 1) * sd / math.sqrt(k), 4), "seeds": k,
-            "seed_means_s": means}
+            "ci95_s": round(half, 4), "seeds": len(means), "seed_means_s": means}
+
+
+def mean_t95(xs: list[float]) -> tuple[float, float]:
+    """Mean of ``xs`` and the half-width of its 95 % Student's t interval (NaN, NaN for no
+    values; NaN width for one)."""
+    k = len(xs)
+    if k == 0:
+        return math.nan, math.nan
+    mean = sum(xs) / k
+    if k == 1:
+        return mean, math.nan
+    sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (k - 1))
+    return mean, t95(k - 1) * sd / math.sqrt(k)
 
 
 def summarize(durations) -> dict:

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import statistics
 import tomllib
 from pathlib import Path
@@ -33,13 +32,10 @@ TASK_KEYS = ("keepers", "takers", "field", "taker_policy", "synch")
 def paired(a: dict[int, float], b: dict[int, float]) -> dict[str, Any]:
     """Mean of ``a[s] - b[s]`` over the seeds both have, with a 95 % t interval from the spread
     of the differences, and the verdict: 'above', 'below' or 'level' (interval holds 0)."""
-    seeds = sorted(set(a) & set(b))
-    diffs = [a[s] - b[s] for s in seeds]
+    diffs = [a[s] - b[s] for s in sorted(set(a) & set(b))]
+    mean, half = benchmarks.mean_t95(diffs)
     if len(diffs) < 2:
-        mean = diffs[0] if diffs else float("nan")
-        return {"seeds": len(diffs), "diff_s": mean, "ci95_s": float("nan"), "verdict": "level"}
-    mean = statistics.mean(diffs)
-    half = benchmarks.t95(len(diffs) - 1) * statistics.stdev(diffs) / math.sqrt(len(diffs))
+        return {"seeds": len(diffs), "diff_s": mean, "ci95_s": half, "verdict": "level"}
     verdict = "above" if mean - half > 0 else "below" if mean + half < 0 else "level"
     return {"seeds": len(diffs), "diff_s": round(mean, 4), "ci95_s": round(half, 4),
             "verdict": verdict}
@@ -142,11 +138,9 @@ def summarize(means: dict[str, dict[int, float]], seeds: list[int], episodes: in
     result: dict[str, Any] = {"seeds": seeds, "episodes_per_seed": episodes, "task": task,
                               "policies": {}, "paired": {}}
     for label, m in means.items():
-        xs = [m[s] for s in seeds if s in m]
-        k = len(xs)
-        half = benchmarks.t95(k - 1) * statistics.stdev(xs) / math.sqrt(k) if k > 1 else math.nan
-        result["policies"][label] = {"mean_s": round(statistics.mean(xs), 4) if xs else math.nan,
-                                     "ci95_s": round(half, 4), "seed_means_s": m}
+        mean, half = benchmarks.mean_t95([m[s] for s in seeds if s in m])
+        result["policies"][label] = {"mean_s": round(mean, 4), "ci95_s": round(half, 4),
+                                     "seed_means_s": m}
     for learner in learners:
         result["paired"][learner] = {pol: paired(means[learner], means[pol]) for pol in against}
     if len(learners) > 1:
