@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
+import sys
 import tomllib
 from pathlib import Path
 from typing import Any, Callable
@@ -25,8 +27,12 @@ from typing import Any, Callable
 from launch import benchmarks
 from launch.kwy import read_kwy
 
-TASK_KEYS = ("keepers", "takers", "field", "taker_policy", "synch")
-"""What must be the same in every evaluated run: the task itself."""
+TASK_KEYS = ("keepers", "takers", "field", "taker_policy", "synch", "referee", "server_arg")
+"""What must be the same in every evaluated run: the task itself (the server settings too)."""
+_TASK_DEFAULTS: dict[str, Any] = {"referee": "coach", "server_arg": []}
+"""Values of keys that config.toml files older than these keys do not hold."""
+_RECORDED = ("keeper_policy", "seed", "load_weights", "keeper_arg", *TASK_KEYS)
+"""What a seed's recorded config.toml must match for its episodes to be reused."""
 
 
 def paired(a: dict[int, float], b: dict[int, float]) -> dict[str, Any]:
@@ -34,9 +40,9 @@ def paired(a: dict[int, float], b: dict[int, float]) -> dict[str, Any]:
     of the differences, and the verdict: 'above', 'below' or 'level' (interval holds 0)."""
     diffs = [a[s] - b[s] for s in sorted(set(a) & set(b))]
     mean, half = benchmarks.mean_t95(diffs)
-    if len(diffs) < 2:
-        return {"seeds": len(diffs), "diff_s": mean, "ci95_s": half, "verdict": "level"}
-    verdict = "above" if mean - half > 0 else "below" if mean + half < 0 else "level"
+    verdict = "level"
+    if len(diffs) > 1:
+        verdict = "above" if mean - half > 0 else "below" if mean + half < 0 else "level"
     return {"seeds": len(diffs), "diff_s": round(mean, 4), "ci95_s": round(half, 4),
             "verdict": verdict}
 
@@ -55,35 +61,72 @@ def run_config(run: Path) -> dict[str, Any]:
     return cfg
 
 
-def _argv(cfg: dict[str, Any], a: argparse.Namespace, seed: int, run_dir: Path,
-          policy: str, weights: Path | None) -> list[str]:
-    """The ``python -m launch`` options of one evaluation run."""
-    argv = ["--keepers", str(cfg["keepers"]), "--takers", str(cfg["takers"]),
-            "--field", f"{cfg['field']:g}", "--taker-policy", cfg["taker_policy"],
-            "--keeper-policy", policy, "--no-learn", "--episodes", str(a.episodes),
-            "--seed", str(seed), "--port", str(a.port), "--run-dir", str(run_dir), "--quiet"]
-    if not cfg["synch"]:
+def task(cfg: dict[str, Any]) -> dict[str, Any]:
+    return {k: cfg.get(k, _TASK_DEFAULTS.get(k)) for k in TASK_KEYS}
+
+
+def labels(runs: list[Path]) -> list[str]:
+    """How the table names each run: its directory name, or its whole path when that name is
+    shared with another run or with a benchmark policy."""
+    names = [r.name for r in runs]
+    out = [r.name if names.count(r.name) == 1 and r.name not in benchmarks.BENCH_POLICIES
+           else str(r.resolve()) for r in runs]
+    if len(set(out)) < len(out):
+        raise SystemExit("evaluate: a run directory is given twice")
+    return out
+
+
+def _argv(cfg: dict[str, Any], first: dict[str, Any], a: argparse.Namespace, seed: int,
+          run_dir: Path, policy: str, weights: Path | None) -> list[str]:
+    """The ``python -m launch`` options of one evaluation run: the task of ``cfg``, and the
+    keeper options of ``cfg`` for a learner, of the first run for a benchmark (one keeper
+    command line serves every policy; learning options are ignored by the others)."""
+    t = task(cfg)
+    argv = ["--keepers", str(t["keepers"]), "--takers", str(t["takers"]),
+            "--field", f"{t['field']:g}", "--taker-policy", t["taker_policy"],
+            "--referee", t["referee"], "--keeper-policy", policy, "--no-learn",
+            "--episodes", str(a.episodes), "--seed", str(seed), "--port", str(a.port),
+            "--think-timeout", f"{a.think_timeout:g}", "--run-dir", str(run_dir), "--quiet"]
+    if not t["synch"]:
         argv.append("--realtime")
-    for s in cfg.get("server_arg", []):
+    for s in t["server_arg"]:
         argv += ["--server-arg", s]
     if weights is not None:
-        argv += ["--load-weights", str(weights)]
-        argv += [f"--keeper-arg={k}" for k in cfg.get("keeper_arg", [])]
+        argv += ["--load-weights", str(weights), "--learner", cfg.get("learner", "sarsa")]
+    argv += [f"--keeper-arg={k}" for k in (cfg if weights is not None else first)
+             .get("keeper_arg", [])]
     return argv
 
 
-def _measure(run_dir: Path, episodes: int, play: Callable[[], None]) -> float | None:
-    """Mean length (s) of the first ``episodes`` episodes in ``run_dir``, played first
-    (``play()``) unless it already holds them; None when the run ended without one.  The first
-    ``episodes`` only, so that the figure depends on the seed and nothing else."""
+def _recorded(run_dir: Path) -> dict[str, Any] | None:
+    try:
+        return tomllib.loads((run_dir / "config.toml").read_text())["run"]
+    except (OSError, KeyError, tomllib.TOMLDecodeError):
+        return None
+
+
+def _measure(run_dir: Path, episodes: int, want: dict[str, Any],
+             play: Callable[[], None]) -> tuple[float | None, int, int]:
+    """(mean length in s, episodes, missed cycles among them) of the first ``episodes``
+    episodes in ``run_dir``.  They are played first (``play()``) unless the directory already
+    holds them from a run configured as ``want``.  Only the first ``episodes`` count, so that
+    the figure depends on the seed and nothing else."""
+    from launch.run import missed_cycles
+
     log = run_dir / "keepaway.kwy"
-    got = read_kwy(log).durations if log.exists() else []
-    if len(got) < episodes:
-        log.unlink(missing_ok=True)  # an interrupted measurement starts again
+    got = read_kwy(log) if log.exists() else None
+    rec = _recorded(run_dir)
+    same = rec is not None and all(rec.get(k, _TASK_DEFAULTS.get(k)) == v
+                                   for k, v in want.items())
+    if got is None or got.episodes < episodes or not same:
+        log.unlink(missing_ok=True)  # an interrupted or other measurement: play it again
         play()
-        got = read_kwy(log).durations if log.exists() else []
-    got = got[:episodes]  # the launcher may log an episode or two more while it stops
-    return sum(got) / len(got) * 0.1 if got else None
+        got = read_kwy(log) if log.exists() else None
+    if got is None or not got.episodes:
+        return None, 0, 0
+    n = min(episodes, got.episodes)
+    missed, _first = missed_cycles(run_dir / "server.log", until=got.ends[n - 1])
+    return sum(got.durations[:n]) / n * 0.1, n, missed
 
 
 def _play(argv: list[str], what: str, run_dir: Path) -> None:
@@ -99,18 +142,16 @@ def _play(argv: list[str], what: str, run_dir: Path) -> None:
 
 def evaluate(a: argparse.Namespace) -> dict[str, Any]:
     """Play every (policy, seed) not yet measured and summarise (see ``table``)."""
-    cfgs = {r: run_config(r) for r in a.runs}
-    first = cfgs[a.runs[0]]
-    for r, c in cfgs.items():
-        diff = [k for k in TASK_KEYS if c.get(k) != first.get(k)]
+    cfgs = [run_config(r) for r in a.runs]
+    first = cfgs[0]
+    for r, c in zip(a.runs, cfgs):
+        diff = [k for k in TASK_KEYS if task(c)[k] != task(first)[k]]
         if diff:
             raise SystemExit(f"evaluate: {r} and {a.runs[0]} differ in {', '.join(diff)}: "
                              "evaluate runs of one task together")
     seeds = [a.seed + j for j in range(a.seeds)]
-    names = [r.name for r in a.runs]
     entries: list[tuple[str, str, Path | None, dict[str, Any]]] = [
-        (r.name if names.count(r.name) == 1 and r.name not in benchmarks.BENCH_POLICIES
-         else str(r), "learned", r / "weights", cfgs[r]) for r in a.runs]
+        (label, "learned", r / "weights", c) for label, r, c in zip(labels(a.runs), a.runs, cfgs)]
     entries += [(pol, pol, None, first) for pol in a.against]
     total, done = len(entries) * len(seeds), 0
     means: dict[str, dict[int, float]] = {}
@@ -118,8 +159,12 @@ def evaluate(a: argparse.Namespace) -> dict[str, Any]:
         means[label] = {}
         for seed in seeds:
             d = a.out / label.replace("/", "_") / f"seed-{seed}"
-            argv = _argv(cfg, a, seed, d, policy, weights)
-            m = _measure(d, a.episodes, lambda: _play(argv, f"{label}, seed {seed}", d))
+            argv = _argv(cfg, first, a, seed, d, policy, weights)
+            want = {**task(cfg), "keeper_policy": policy, "seed": seed,
+                    "load_weights": str(weights or ""),
+                    "keeper_arg": (cfg if weights is not None else first).get("keeper_arg", [])}
+            m, n, missed = _measure(d, a.episodes, want,
+                                    lambda: _play(argv, f"{label}, seed {seed}", d))
             if m is not None:
                 means[label][seed] = m
             done += 1
@@ -127,20 +172,31 @@ def evaluate(a: argparse.Namespace) -> dict[str, Any]:
                 print(f"evaluate: {label}, seed {seed}: "
                       f"{'no episodes' if m is None else f'{m:.2f} s'} ({done}/{total})",
                       flush=True)
+            if n < a.episodes:
+                print(f"evaluate: {label}, seed {seed}: only {n} of {a.episodes} episodes; "
+                      f"see {d}", file=sys.stderr, flush=True)
+            if missed:
+                print(f"evaluate: {label}, seed {seed}: the server missed {missed} cycles "
+                      "within the measured episodes, so this figure depends on machine load; "
+                      "--think-timeout waits longer", file=sys.stderr, flush=True)
     return summarize(means, seeds, a.episodes, [e[0] for e in entries if e[1] == "learned"],
-                     list(a.against), {k: first.get(k) for k in TASK_KEYS})
+                     list(a.against), task(first))
 
 
 def summarize(means: dict[str, dict[int, float]], seeds: list[int], episodes: int,
               learners: list[str], against: list[str], task: dict[str, Any]) -> dict[str, Any]:
-    """Each policy's figure (mean of its seed means, t interval over the seeds) and each
-    learner's (and the learners' mean's) paired difference with every benchmark."""
+    """Each policy's figure (mean of its seed means, t interval over the seeds; its seed
+    means listed in the order of ``seeds``, None where missing) and each learner's (and the
+    learners' mean's) paired difference with every benchmark."""
     result: dict[str, Any] = {"seeds": seeds, "episodes_per_seed": episodes, "task": task,
                               "policies": {}, "paired": {}}
     for label, m in means.items():
         mean, half = benchmarks.mean_t95([m[s] for s in seeds if s in m])
-        result["policies"][label] = {"mean_s": round(mean, 4), "ci95_s": round(half, 4),
-                                     "seed_means_s": m}
+        result["policies"][label] = {
+            "mean_s": round(mean, 4), "ci95_s": round(half, 4), "seeds": len(m),
+            "seed_means_s": [round(m[s], 4) if s in m else None for s in seeds]}
+    if not against:
+        return result
     for learner in learners:
         result["paired"][learner] = {pol: paired(means[learner], means[pol]) for pol in against}
     if len(learners) > 1:
@@ -151,26 +207,42 @@ def summarize(means: dict[str, dict[int, float]], seeds: list[int], episodes: in
     return result
 
 
+def _json(x: Any) -> Any:
+    """NaN (an interval of one seed) as null: JSON has no NaN."""
+    if isinstance(x, float) and math.isnan(x):
+        return None
+    if isinstance(x, dict):
+        return {k: _json(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_json(v) for v in x]
+    return x
+
+
+def _num(x: float | None, fmt: str) -> str:
+    return "-" if x is None or math.isnan(x) else format(x, fmt)
+
+
 def table(result: dict[str, Any]) -> str:
     """The result as a Markdown table: each policy's figure, then each learner's paired
-    difference with every benchmark."""
-    lines = [f"Frozen greedy play, {len(result['seeds'])} seeds x {result['episodes_per_seed']} "
-             f"episodes (seeds {result['seeds'][0]}-{result['seeds'][-1]}, the same for every "
-             "policy); mean ± 95 % (t over the seeds).", "",
+    difference with every benchmark (also from a result read back from evaluation.json)."""
+    seeds = result["seeds"]
+    lines = [f"Frozen greedy play, {len(seeds)} seeds x {result['episodes_per_seed']} "
+             f"episodes (seeds {seeds[0]}-{seeds[-1]}, the same for every policy); "
+             "mean ± 95 % (t over the seeds).", "",
              "| policy | mean episode | per seed |", "|---|---|---|"]
     for label, p in result["policies"].items():
-        per = " ".join(f"{p['seed_means_s'][s]:.2f}" for s in result["seeds"]
-                       if s in p["seed_means_s"])
+        per = " ".join(_num(x, ".2f") for x in p["seed_means_s"])
         name = benchmarks.LABELS.get(label, label)
-        lines.append(f"| {name} | {p['mean_s']:.2f} ± {p['ci95_s']:.2f} s | {per} |")
+        lines.append(f"| {name} | {_num(p['mean_s'], '.2f')} ± {_num(p['ci95_s'], '.2f')} s "
+                     f"| {per} |")
     if result["paired"]:
         pols = next(iter(result["paired"].values())).keys()
         lines += ["", "Learner minus benchmark, seed by seed (mean ± 95 %):", "",
                   "| learner | " + " | ".join(benchmarks.LABELS.get(p, p) for p in pols) + " |",
                   "|---|" + "---|" * len(pols)]
         for learner, row in result["paired"].items():
-            cells = [f"{d['diff_s']:+.2f} ± {d['ci95_s']:.2f} s ({d['verdict']})"
-                     for d in row.values()]
+            cells = [f"{_num(d['diff_s'], '+.2f')} ± {_num(d['ci95_s'], '.2f')} s "
+                     f"({d['verdict']})" for d in row.values()]
             lines.append(f"| {learner} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -191,14 +263,19 @@ def main(argv: list[str]) -> int:
                    help="benchmark policies to play (default all; none: only the learners)")
     p.add_argument("--out", type=Path, help="default <parent of the first run>/evaluation")
     p.add_argument("--port", type=int, default=6000, help="base port of the runs (default 6000)")
+    p.add_argument("--think-timeout", type=float, default=1.25, metavar="SECONDS",
+                   help="the server's wait for every (done) (default 1.25, rcssserver's); "
+                        "longer keeps the figures independent of machine load")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
     if a.seeds < 1 or a.episodes < 1:
         p.error("--seeds and --episodes must be at least 1")
+    if not 0 < a.think_timeout < float("inf"):
+        p.error("--think-timeout must be a positive number of seconds")
     a.out = a.out or a.runs[0].resolve().parent / "evaluation"
     result = evaluate(a)
     a.out.mkdir(parents=True, exist_ok=True)
-    (a.out / "evaluation.json").write_text(json.dumps(result, indent=1, sort_keys=True))
+    (a.out / "evaluation.json").write_text(json.dumps(_json(result), indent=1))
     text = table(result)
     (a.out / "evaluation.md").write_text(text)
     from launch import plots

@@ -115,8 +115,8 @@ def finish(args: argparse.Namespace) -> argparse.Namespace:
     if args.freeze_keepers and args.load_weights is None:
         raise SystemExit("launch: --freeze-keepers needs --load-weights DIR (frozen keepers play "
                          "learned weights)")
-    if not args.think_timeout > 0:
-        raise SystemExit("launch: --think-timeout must be positive")
+    if not 0 < args.think_timeout < float("inf"):
+        raise SystemExit("launch: --think-timeout must be a positive number of seconds")
     for a in args.server_arg:
         if "=" not in a:
             raise SystemExit(f"launch: --server-arg {a!r} is not NAME=VALUE")

@@ -97,9 +97,10 @@ def evaluation(result: dict, out: Path) -> bool:
     means = [result["policies"][p]["mean_s"] for p in pols]
     errs = [result["policies"][p]["ci95_s"] for p in pols]
     ax.bar(xs, means, yerr=errs, capsize=4, color="#9ecae1", edgecolor="#3182bd")
-    for s in seeds:
-        ys = [result["policies"][p]["seed_means_s"].get(s, np.nan) for p in pols]
-        ax.plot(xs, ys, "o-", color="0.4", lw=0.6, ms=3, alpha=0.7)
+    for j in range(len(seeds)):
+        ys = [result["policies"][p]["seed_means_s"][j] for p in pols]
+        ax.plot(xs, [np.nan if y is None else y for y in ys], "o-", color="0.4", lw=0.6, ms=3,
+                alpha=0.7)
     ax.set_xticks(xs, [benchmarks.LABELS.get(p, p) for p in pols], rotation=20, ha="right")
     ax.set_ylabel("Mean episode duration (seconds)")
     ax.set_title(f"Frozen greedy play, {len(seeds)} common seeds x "

@@ -261,7 +261,8 @@ class Run:
         bench = benchmarks.load(self.dir.parent, key) if key else {}
         drew = plots.learning_curves([self.dir], self.dir / "curve.png", bench)
         log = self.kwy
-        missed, first = missed_cycles(self.dir / "server.log")
+        missed, first = (missed_cycles(self.dir / "server.log", until=log.ends[-1])
+                         if log.episodes else (0, None))
         if missed and self.args.synch:
             self.warn(f"the server reported {missed} missed cycle{'s' * (missed > 1)} (the "
                       f"first at time {first}): from there the game depended on how fast the "
@@ -278,13 +279,16 @@ class Run:
 _MISSED = re.compile(r"Someone missed a cycle .* at time (\d+)")
 
 
-def missed_cycles(server_log: Path) -> tuple[int, int | None]:
-    """(how many cycles the server reported missed, the time of the first) from its log."""
+def missed_cycles(server_log: Path, until: int | None = None) -> tuple[int, int | None]:
+    """(how many cycles the server reported missed, the time of the first) from its log; only
+    those up to time ``until`` when given (the end of the last logged episode: cycles missed
+    while the players stop, after it, change nothing recorded)."""
     try:
         text = server_log.read_text(errors="replace")
     except OSError:
         return 0, None
-    times = [int(m.group(1)) for m in _MISSED.finditer(text)]
+    times = [t for t in (int(m.group(1)) for m in _MISSED.finditer(text))
+             if until is None or t <= until]
     return len(times), (times[0] if times else None)
 
 

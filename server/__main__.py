@@ -40,8 +40,8 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
                          "cycle makes the game depend on machine load; a longer wait keeps a "
                          "seeded run reproducible on a busy machine")
     a = ap.parse_args(argv)
-    if not a.think_timeout > 0:
-        ap.error("--think-timeout must be positive")
+    if not 0 < a.think_timeout < float("inf"):
+        ap.error("--think-timeout must be a positive number of seconds")
     return a
 
 

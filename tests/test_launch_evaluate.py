@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -57,6 +58,7 @@ def test_evaluate_end_to_end(tmp_path):
     r = _launch("--episodes", "5", "--seed", "3", "--port", str(free_base_port()),
                 "--run-dir", str(run), "--quiet", timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
+    weights = {f.name: f.read_bytes() for f in (run / "weights").glob("keeper-*.w")}
     out = tmp_path / "eval"
     args = ["evaluate", str(run), "--seeds", "2", "--episodes", "3", "--against", "hold",
             "--out", str(out), "--port", str(free_base_port())]
@@ -72,10 +74,15 @@ def test_evaluate_end_to_end(tmp_path):
             assert "learn = false" in cfg and f"seed = {seed}" in cfg
     assert "--no-learn" in (out / "learner" / "seed-500" / "config.toml").read_text()
     assert res["paired"]["learner"]["hold"]["seeds"] == 2
+    rec = tomllib.loads((out / "learner" / "seed-500" / "config.toml").read_text())["run"]
+    assert rec["load_weights"] == str(run / "weights")  # the learner played the run's weights
+    for i in (1, 2, 3):
+        w = f"keeper-{i}.w"
+        assert (out / "learner" / "seed-500" / "weights" / w).read_bytes() == weights[w]
+        assert (run / "weights" / w).read_bytes() == weights[w]  # the run is left as it was
     assert "| learner |" in (out / "evaluation.md").read_text()
     from launch import plots
     assert (out / "evaluation.png").exists() == plots.have_matplotlib()
-    assert (run / "weights" / "keeper-1.w").exists()  # the evaluated run is left as it was
 
     # the same seed, the same game: Always Hold once more on seed 500 in another directory
     again = tmp_path / "again"
@@ -107,21 +114,57 @@ def test_runs_of_different_tasks_are_refused(tmp_path, capsys):
         evaluate.main([str(tmp_path / "c")])
 
 
-def test_a_measurement_uses_its_first_episodes_and_is_played_only_when_short(tmp_path):
+def test_a_measurement_uses_its_first_episodes_and_is_played_only_when_needed(tmp_path):
     """The launcher may log an episode or two more while it stops: only the first N count
-    (so the figure depends on the seed alone); a run with fewer than N is played again."""
+    (so the figure depends on the seed alone).  A seed is played again when it holds fewer
+    than N episodes or was recorded with another configuration (other weights, say); cycles
+    the server missed within the measured episodes are counted, those after them are not."""
     d = tmp_path / "seed-1"
     d.mkdir()
-    rows = "".join(f"{i}\t{10 * i}\t{10 * i + c}\t{c}\tt\n" for i, c in enumerate((50, 70, 90, 11), 1))
+    rows = "".join(f"{i}\t{100 * i}\t{100 * i + c}\t{c}\tt\n"
+                   for i, c in enumerate((50, 70, 90, 11), 1))
     (d / "keepaway.kwy").write_text("# Keepers: 3\n" + rows)
+    (d / "config.toml").write_text('[run]\nseed = 1\nload_weights = "w1"\n')
+    (d / "server.log").write_text("Someone missed a cycle (keepers 2) at time 250\n"
+                                  "Someone missed a cycle (keepers 2) at time 395\n")
     played = []
-    assert evaluate._measure(d, 3, lambda: played.append(1)) == pytest.approx(7.0)
-    assert not played
+    m, n, missed = evaluate._measure(d, 3, {"seed": 1, "load_weights": "w1"},
+                                     lambda: played.append(1))
+    assert (m, n, missed) == (pytest.approx(7.0), 3, 1) and not played
 
-    def play():  # a short log is removed and played again
+    def play():  # the old log is gone; this run records 5 episodes and the new weights
         assert not (d / "keepaway.kwy").exists()
         played.append(1)
-        (d / "keepaway.kwy").write_text("# Keepers: 3\n" + rows + "5\t100\t130\t30\to\n")
+        (d / "keepaway.kwy").write_text("# Keepers: 3\n" + rows + "5\t500\t530\t30\to\n")
+        (d / "config.toml").write_text('[run]\nseed = 1\nload_weights = "w2"\n')
 
-    assert evaluate._measure(d, 5, play) == pytest.approx((50 + 70 + 90 + 11 + 30) / 50)
-    assert played == [1]
+    m, n, _ = evaluate._measure(d, 3, {"seed": 1, "load_weights": "w2"}, play)  # other weights
+    assert played == [1] and m == pytest.approx(7.0)
+    m, n, _ = evaluate._measure(d, 5, {"seed": 1, "load_weights": "w2"}, play)  # reused
+    assert played == [1] and (m, n) == (pytest.approx((50 + 70 + 90 + 11 + 30) / 50), 5)
+    m, n, _ = evaluate._measure(d, 6, {"seed": 1, "load_weights": "w2"}, play)  # too short
+    assert played == [1, 1] and n == 5  # played again; still short, reported as 5
+
+
+def test_labels_json_round_trip_and_the_end_of_run_count(tmp_path):
+    """A run named like a benchmark, or like another run, is labelled by its whole path; a
+    result read back from evaluation.json gives the same table (seed means are a list, NaN is
+    null); the launcher counts only cycles missed before the last logged episode ended."""
+    from launch.run import missed_cycles
+
+    a, b = tmp_path / "x" / "hold", tmp_path / "y" / "s1"
+    assert evaluate.labels([a, b]) == [str(a.resolve()), "s1"]
+    assert evaluate.labels([tmp_path / "x" / "s1", b])[0].endswith("x/s1")
+    with pytest.raises(SystemExit, match="twice"):
+        evaluate.labels([b, b])
+    means = {"s1": {1: 6.0, 2: 7.0}, "hold": {1: 4.0}}
+    r = evaluate.summarize(means, [1, 2], 300, ["s1"], ["hold"], {})
+    assert r["policies"]["hold"]["seed_means_s"] == [4.0, None]
+    back = json.loads(json.dumps(evaluate._json(r)))
+    assert back["policies"]["hold"]["ci95_s"] is None
+    assert evaluate.table(back) == evaluate.table(r) and "| 4.00 - |" in evaluate.table(r)
+    assert not evaluate.summarize(means, [1, 2], 300, ["s1"], [], {})["paired"]
+    log = tmp_path / "server.log"
+    log.write_text("Someone missed a cycle (keepers 2) at time 90\n"
+                   "Someone missed a cycle (takers 1) at time 120\n")
+    assert missed_cycles(log, until=100) == (1, 90) and missed_cycles(log) == (2, 90)

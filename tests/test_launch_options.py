@@ -62,8 +62,9 @@ def test_think_timeout_reaches_the_server_and_missed_cycles_are_reported(tmp_pat
     assert argv[argv.index("--think-timeout") + 1] == "1.25"
     argv = commands.server_argv(_args("--think-timeout", "10"), tmp_path)
     assert argv[argv.index("--think-timeout") + 1] == "10"
-    with pytest.raises(SystemExit, match="positive"):
-        _args("--think-timeout", "0")
+    for bad in ("0", "-1", "inf", "nan"):
+        with pytest.raises(SystemExit, match="positive"):
+            _args("--think-timeout", bad)
     log = tmp_path / "server.log"
     assert missed_cycles(log) == (0, None)  # no log yet
     log.write_text("Simulator Random Seed: 1\n"
