@@ -700,7 +700,10 @@ class Soak:
             if bad:
                 problems.append(f"no recovery from {f['fault']} of {f.get('target')}: {bad}")
         h = self.hostile
-        if h is not None and h.sent < min(self.a.hostile_total, self.a.hostile_min):
+        want = self.a.hostile_min
+        if want is None:  # a short soak sends fewer: what the rate gives over the duration
+            want = int(0.8 * self.a.hostile_rate * self.a.duration)
+        if h is not None and h.sent < min(self.a.hostile_total, want):
             problems.append(f"only {h.sent} hostile datagrams sent")
         if h is not None:
             odd = {k: v for k, v in h.answers.items() if k not in EXPECTED_ANSWERS}
@@ -743,8 +746,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--hostile-rate", type=float, default=70.0, help="hostile datagrams per second")
     p.add_argument("--hostile-total", type=int, default=120_000)
-    p.add_argument("--hostile-min", type=int, default=100_000,
-                   help="fail if fewer were sent (capped by --hostile-total)")
+    p.add_argument("--hostile-min", type=int,
+                   help="fail if fewer were sent (default 80 %% of rate x duration; capped by "
+                        "--hostile-total)")
     p.add_argument("--save-every", type=int, default=20, help="keepers save weights every N episodes")
     p.add_argument("--sample-every", type=float, default=2.0)
     p.add_argument("--start-timeout", type=float, default=120.0)
