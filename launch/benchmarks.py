@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from pathlib import Path
 
 BENCH_POLICIES = ("random", "hold", "handcoded", "handcoded-untuned")
@@ -29,11 +28,13 @@ def bench_key(keepers: int, takers: int, field: float, taker_policy: str, synch:
 
 def key_of_run(run_dir: Path) -> str | None:
     """The benchmark key matching a run directory's config.toml, if it has one."""
+    from launch.options import read_run_config
+
+    run = read_run_config(run_dir)
     try:
-        run = tomllib.loads((run_dir / "config.toml").read_text())["run"]
         return bench_key(run["keepers"], run["takers"], run["field"], run["taker_policy"],
-                         run["synch"])
-    except (OSError, KeyError, tomllib.TOMLDecodeError):
+                         run["synch"]) if run is not None else None
+    except KeyError:
         return None
 
 

@@ -20,19 +20,17 @@ import json
 import math
 import statistics
 import sys
-import tomllib
 from pathlib import Path
 from typing import Any, Callable
 
 from launch import benchmarks
 from launch.kwy import read_kwy
+from launch.options import THINK_TIMEOUT, read_run_config, valid_timeout
 
 TASK_KEYS = ("keepers", "takers", "field", "taker_policy", "synch", "referee", "server_arg")
 """What must be the same in every evaluated run: the task itself (the server settings too)."""
 _TASK_DEFAULTS: dict[str, Any] = {"referee": "coach", "server_arg": []}
 """Values of keys that config.toml files older than these keys do not hold."""
-_RECORDED = ("keeper_policy", "seed", "load_weights", "keeper_arg", *TASK_KEYS)
-"""What a seed's recorded config.toml must match for its episodes to be reused."""
 
 
 def paired(a: dict[int, float], b: dict[int, float]) -> dict[str, Any]:
@@ -49,10 +47,9 @@ def paired(a: dict[int, float], b: dict[int, float]) -> dict[str, Any]:
 
 def run_config(run: Path) -> dict[str, Any]:
     """The [run] table of a learning run, checked to have weights to evaluate."""
-    try:
-        cfg = tomllib.loads((run / "config.toml").read_text())["run"]
-    except (OSError, KeyError, tomllib.TOMLDecodeError) as e:
-        raise SystemExit(f"evaluate: {run}: no readable config.toml ({e})") from None
+    cfg = read_run_config(run)
+    if cfg is None:
+        raise SystemExit(f"evaluate: {run}: no readable config.toml")
     if cfg.get("keeper_policy") != "learned":
         raise SystemExit(f"evaluate: {run} is not a learning run (keeper policy "
                          f"{cfg.get('keeper_policy')!r})")
@@ -76,11 +73,10 @@ def labels(runs: list[Path]) -> list[str]:
     return out
 
 
-def _argv(cfg: dict[str, Any], first: dict[str, Any], a: argparse.Namespace, seed: int,
+def _argv(cfg: dict[str, Any], keeper_arg: list[str], a: argparse.Namespace, seed: int,
           run_dir: Path, policy: str, weights: Path | None) -> list[str]:
-    """The ``python -m launch`` options of one evaluation run: the task of ``cfg``, and the
-    keeper options of ``cfg`` for a learner, of the first run for a benchmark (one keeper
-    command line serves every policy; learning options are ignored by the others)."""
+    """The ``python -m launch`` options of one evaluation run: the task of ``cfg`` and the
+    keeper options ``keeper_arg``."""
     t = task(cfg)
     argv = ["--keepers", str(t["keepers"]), "--takers", str(t["takers"]),
             "--field", f"{t['field']:g}", "--taker-policy", t["taker_policy"],
@@ -93,16 +89,7 @@ def _argv(cfg: dict[str, Any], first: dict[str, Any], a: argparse.Namespace, see
         argv += ["--server-arg", s]
     if weights is not None:
         argv += ["--load-weights", str(weights), "--learner", cfg.get("learner", "sarsa")]
-    argv += [f"--keeper-arg={k}" for k in (cfg if weights is not None else first)
-             .get("keeper_arg", [])]
-    return argv
-
-
-def _recorded(run_dir: Path) -> dict[str, Any] | None:
-    try:
-        return tomllib.loads((run_dir / "config.toml").read_text())["run"]
-    except (OSError, KeyError, tomllib.TOMLDecodeError):
-        return None
+    return argv + [f"--keeper-arg={k}" for k in keeper_arg]
 
 
 def _measure(run_dir: Path, episodes: int, want: dict[str, Any],
@@ -115,7 +102,7 @@ def _measure(run_dir: Path, episodes: int, want: dict[str, Any],
 
     log = run_dir / "keepaway.kwy"
     got = read_kwy(log) if log.exists() else None
-    rec = _recorded(run_dir)
+    rec = read_run_config(run_dir)
     same = rec is not None and all(rec.get(k, _TASK_DEFAULTS.get(k)) == v
                                    for k, v in want.items())
     if got is None or got.episodes < episodes or not same:
@@ -126,7 +113,7 @@ def _measure(run_dir: Path, episodes: int, want: dict[str, Any],
         return None, 0, 0
     n = min(episodes, got.episodes)
     missed, _first = missed_cycles(run_dir / "server.log", until=got.ends[n - 1])
-    return sum(got.durations[:n]) / n * 0.1, n, missed
+    return got.mean_seconds(first=n), n, missed
 
 
 def _play(argv: list[str], what: str, run_dir: Path) -> None:
@@ -150,19 +137,21 @@ def evaluate(a: argparse.Namespace) -> dict[str, Any]:
             raise SystemExit(f"evaluate: {r} and {a.runs[0]} differ in {', '.join(diff)}: "
                              "evaluate runs of one task together")
     seeds = [a.seed + j for j in range(a.seeds)]
-    entries: list[tuple[str, str, Path | None, dict[str, Any]]] = [
-        (label, "learned", r / "weights", c) for label, r, c in zip(labels(a.runs), a.runs, cfgs)]
-    entries += [(pol, pol, None, first) for pol in a.against]
+    # A learner plays with its own keeper options, a benchmark with the first run's (one keeper
+    # command line serves every policy; learning options are ignored by the others).
+    entries: list[tuple[str, str, Path | None, dict[str, Any], list[str]]] = [
+        (label, "learned", r / "weights", c, c.get("keeper_arg", []))
+        for label, r, c in zip(labels(a.runs), a.runs, cfgs)]
+    entries += [(pol, pol, None, first, first.get("keeper_arg", [])) for pol in a.against]
     total, done = len(entries) * len(seeds), 0
     means: dict[str, dict[int, float]] = {}
-    for label, policy, weights, cfg in entries:
+    for label, policy, weights, cfg, keeper_arg in entries:
         means[label] = {}
         for seed in seeds:
             d = a.out / label.replace("/", "_") / f"seed-{seed}"
-            argv = _argv(cfg, first, a, seed, d, policy, weights)
+            argv = _argv(cfg, keeper_arg, a, seed, d, policy, weights)
             want = {**task(cfg), "keeper_policy": policy, "seed": seed,
-                    "load_weights": str(weights or ""),
-                    "keeper_arg": (cfg if weights is not None else first).get("keeper_arg", [])}
+                    "load_weights": str(weights or ""), "keeper_arg": keeper_arg}
             m, n, missed = _measure(d, a.episodes, want,
                                     lambda: _play(argv, f"{label}, seed {seed}", d))
             if m is not None:
@@ -263,14 +252,14 @@ def main(argv: list[str]) -> int:
                    help="benchmark policies to play (default all; none: only the learners)")
     p.add_argument("--out", type=Path, help="default <parent of the first run>/evaluation")
     p.add_argument("--port", type=int, default=6000, help="base port of the runs (default 6000)")
-    p.add_argument("--think-timeout", type=float, default=1.25, metavar="SECONDS",
+    p.add_argument("--think-timeout", type=float, default=THINK_TIMEOUT, metavar="SECONDS",
                    help="the server's wait for every (done) (default 1.25, rcssserver's); "
                         "longer keeps the figures independent of machine load")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
     if a.seeds < 1 or a.episodes < 1:
         p.error("--seeds and --episodes must be at least 1")
-    if not 0 < a.think_timeout < float("inf"):
+    if not valid_timeout(a.think_timeout):
         p.error("--think-timeout must be a positive number of seconds")
     a.out = a.out or a.runs[0].resolve().parent / "evaluation"
     result = evaluate(a)

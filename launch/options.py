@@ -9,7 +9,9 @@ keepaway.py: half_time -1, use_offside off, stamina_inc_max 3500, synch_offset 8
 from __future__ import annotations
 
 import argparse
+import math
 import secrets
+import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +28,15 @@ LAUNCHER_SERVER_PARAMS = {
 }
 """What keepaway.sh passes to rcssserver besides ports, logging and the referee choice
 (keepaway-players.md 12.1)."""
+
+
+THINK_TIMEOUT = 1.25
+"""rcssserver's synchronous wait for every (done), in seconds (server.app.MISSED_TIMEOUT)."""
+
+
+def valid_timeout(seconds: float) -> bool:
+    """A usable --think-timeout: a positive, finite number of seconds."""
+    return 0.0 < seconds and math.isfinite(seconds)
 
 
 def keeper_policy(name: str) -> str:
@@ -87,7 +98,7 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
                    help="leave K keeper slots for players started elsewhere")
     r.add_argument("--external-takers", type=int, default=0, metavar="K",
                    help="leave K taker slots for players started elsewhere")
-    r.add_argument("--think-timeout", type=float, default=1.25, metavar="SECONDS",
+    r.add_argument("--think-timeout", type=float, default=THINK_TIMEOUT, metavar="SECONDS",
                    help="synchronous mode: how long the server waits for every player's (done) "
                         "before it counts the cycle as missed (default 1.25, rcssserver's); "
                         "longer keeps a seeded run reproducible on a busy machine")
@@ -115,7 +126,7 @@ def finish(args: argparse.Namespace) -> argparse.Namespace:
     if args.freeze_keepers and args.load_weights is None:
         raise SystemExit("launch: --freeze-keepers needs --load-weights DIR (frozen keepers play "
                          "learned weights)")
-    if not 0 < args.think_timeout < float("inf"):
+    if not valid_timeout(args.think_timeout):
         raise SystemExit("launch: --think-timeout must be a positive number of seconds")
     for a in args.server_arg:
         if "=" not in a:
@@ -146,6 +157,14 @@ def config_dict(args: argparse.Namespace, commands: dict[str, list[str]]) -> dic
         "think_timeout": args.think_timeout,
     }
     return {"run": run, "commands": {k: v for k, v in commands.items()}}
+
+
+def read_run_config(run_dir: Path) -> dict[str, Any] | None:
+    """The [run] table of a run directory's config.toml; None if it has no readable one."""
+    try:
+        return tomllib.loads((run_dir / "config.toml").read_text())["run"]
+    except (OSError, KeyError, tomllib.TOMLDecodeError):
+        return None
 
 
 def _toml_value(v: Any) -> str:

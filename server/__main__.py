@@ -34,7 +34,9 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--max-missed", type=int, default=20, metavar="N",
                     help="synchronous mode: shut down after more than N consecutive missed "
                          "cycles, as rcssserver does (0 = never)")
-    ap.add_argument("--think-timeout", type=float, default=1.25, metavar="SECONDS",
+    from .app import MISSED_TIMEOUT
+
+    ap.add_argument("--think-timeout", type=float, default=MISSED_TIMEOUT, metavar="SECONDS",
                     help="synchronous mode: how long a cycle waits for every (done) before it "
                          "counts as missed and goes on (default 1.25, rcssserver's). A missed "
                          "cycle makes the game depend on machine load; a longer wait keeps a "
