@@ -152,23 +152,21 @@ def _chg(ovx: float, ovy: float, dx: float, dy: float, d: float, noisy: float,
 
 
 class _Observer:
-    """Per-message constants of the observing player."""
+    """Per-message constants of the observing player.  One is kept per player
+    (``Player.observer``): what follows from its type, version and noise model is set when
+    those change (``__init__``), the rest before each message (``refresh``)."""
 
     __slots__ = ("x", "y", "vx", "vy", "body", "head", "half", "rnd", "high", "version",
                  "names", "fx", "fy", "self_focus", "gauss", "land_q", "obj_q", "land_memo",
                  "obj_memo", "vis_dist", "land_max", "ball_max", "player_max", "flag_far",
                  "flag_too", "ball_far", "ball_too", "unum_far", "unum_too", "team_far",
-                 "team_too", "side", "pt", "land_rate", "land_frate", "obj_rate", "obj_frate")
+                 "team_too", "side", "pt", "land_rate", "land_frate", "obj_rate", "obj_frate",
+                 "sp")
 
     def __init__(self, sp: Any, p: Any) -> None:
-        self.x, self.y, self.vx, self.vy = p.x, p.y, p.vx, p.vy
-        body = p.body * DEG2RAD
-        self.body = body
-        self.head = p.neck * DEG2RAD
-        self.half = view_angle(sp, p) * 0.5
+        self.sp = sp
         self.version = v = p.version
         self.rnd = v >= 7.0
-        self.high = p.view_quality == "high"
         self.names = _SHORT if v >= 6.0 else _LONG
         self.side = p.side
         pt = p.ptype
@@ -189,20 +187,37 @@ class _Observer:
             self.ball_far, self.ball_too = pt.ball_vel_far_length, pt.ball_vel_too_far_length
             self.unum_far, self.unum_too = pt.unum_far_length, pt.unum_too_far_length
             self.team_far, self.team_too = pt.team_far_length, pt.team_too_far_length
-            fd = p.focus_dist
-            self.self_focus = fd == 0.0
-            if self.self_focus:
-                self.fx, self.fy = p.x, p.y
-            else:
-                a = normalize_angle(body + self.head + p.focus_dir * DEG2RAD)
-                self.fx = p.x + fd * math.cos(a)
-                self.fy = p.y + fd * math.sin(a)
         else:
             self.flag_far = self.ball_far = self.unum_far = _OLD_UNUM_FAR
             self.flag_too = self.ball_too = self.unum_too = _OLD_UNUM_TOO_FAR
             self.team_far, self.team_too = _OLD_TEAM_FAR, _OLD_TEAM_TOO_FAR
             self.self_focus = True
-            self.fx, self.fy = p.x, p.y
+
+    def fits(self, sp: Any, p: Any) -> bool:
+        """Still this player's observer (same parameters, type, version, noise model)?"""
+        return (self.pt is p.ptype and self.sp is sp and self.version == p.version
+                and self.gauss == p.gaussian_see)
+
+    def refresh(self, sp: Any, p: Any) -> None:
+        """The observer's state now: position, velocity, angles, view mode, focus point."""
+        self.x = x = p.x
+        self.y = y = p.y
+        self.vx, self.vy = p.vx, p.vy
+        self.body = body = p.body * DEG2RAD
+        self.head = head = p.neck * DEG2RAD
+        self.half = view_angle(sp, p) * 0.5
+        self.high = p.view_quality == "high"
+        if self.version >= 18.0:
+            fd = p.focus_dist
+            self.self_focus = fd == 0.0
+            if self.self_focus:
+                self.fx, self.fy = x, y
+            else:
+                a = normalize_angle(body + head + p.focus_dir * DEG2RAD)
+                self.fx = x + fd * math.cos(a)
+                self.fy = y + fd * math.sin(a)
+        else:
+            self.fx, self.fy = x, y
 
     def deg(self, rad: float) -> int:
         return round(rad * RAD2DEG) if self.rnd else int(rad * RAD2DEG)
@@ -559,7 +574,11 @@ def _lines(o: _Observer, out: list[str]) -> None:
 
 def see_message(world: Any, player: Any, rng: Any) -> bytes:
     """The whole ``(see TIME ...)`` datagram, NUL-terminated, for ``player`` now."""
-    o = _Observer(world.sp, player)
+    sp = world.sp
+    o = player.observer
+    if o is None or not o.fits(sp, player):
+        o = player.observer = _Observer(sp, player)
+    o.refresh(sp, player)
     out = ["(see %d" % world.time]
     _flags(o, out, rng)
     _ball(o, world.ball, out, rng)

@@ -154,7 +154,7 @@ class Player:
         "arm_tx", "arm_ty", "goalie_moves", "card",
         "state", "collided", "main_action", "neck_done", "done",
         "dash_pending", "dash_lp", "dash_ld", "dash_rp", "dash_rd", "kick_cycles",
-        "arm_timer", "randp", "kick_rand", "body_key", "body_tail",
+        "arm_timer", "randp", "kick_rand", "body_key", "body_tail", "observer",
     )
 
     def __init__(self, side: str, unum: int, ptype: "PlayerType") -> None:
@@ -202,6 +202,7 @@ class Player:
         self.kick_rand = 0.0
         self.body_key: tuple | None = None
         self.body_tail = ""
+        self.observer = None
 
     @property
     def kicked(self) -> bool:
