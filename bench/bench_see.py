@@ -39,6 +39,7 @@ def make_world(seed: int) -> tuple[World, list]:
             p.team = w.team_name(side)
             p.version, p.enabled = 15.0, True
             players.append(p)
+    w.refresh_active()
     return w, players, rng
 
 

@@ -172,6 +172,7 @@ class Monitor:
                 p = world.player(_SIDES[side], unum)
                 if p.enabled:
                     p.enabled = False
+                    world.refresh_active()
                     p.x, p.y = p.parking_spot()
             return []
         if text.startswith("(compression"):

@@ -446,7 +446,7 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
     wrap = not (-PI <= obody <= PI and -PI <= ohead <= PI)
     ovx, ovy = o.vx, o.vy
     tfar, ttoo, ufar, utoo = o.team_far, o.team_too, o.unum_far, o.unum_too
-    for q in world.players:
+    for q in world.active:
         if q is me or not q.enabled:
             continue
         dx = q.x - px

@@ -257,7 +257,7 @@ class World:
         "team_l", "team_r", "team_size", "score_l", "score_r", "ball_holder", "referees",
         "says", "coach_says", "referee_out",
         "rng_move", "rng_action", "rng_order", "rng_see", "rng_hear", "rng_referee",
-        "rng_collide", "_kicked_off",
+        "rng_collide", "_kicked_off", "active",
     )
 
     def __init__(self, sp: "ServerParam", pp: "PlayerParam", types: "list[PlayerType]",
@@ -283,6 +283,11 @@ class World:
         self.coach_says: list[tuple[str, str]] = []
         self.referee_out: list[str] = []
         self._kicked_off = False
+        self.active: list[Player] = []
+        """The enabled players in slot order (l1..l11, r1..r11), so that the per-cycle loops
+        skip the empty slots: ``refresh_active`` after a player is enabled or disabled (the
+        step refreshes it too).  Users of a list taken earlier in a cycle still test
+        ``enabled``."""
         self._seed_generators("start")
         for p in self.players:  # rcssserver's Player constructor: full body even off the pitch
             self.recover(p)
@@ -296,6 +301,10 @@ class World:
     def kicked_off(self) -> bool:
         """Has play left before_kick_off once (the generators were re-seeded then)?"""
         return self._kicked_off
+
+    def refresh_active(self) -> None:
+        """Rebuild ``active`` from the slots (a player was enabled or disabled)."""
+        self.active = [p for p in self.players if p.enabled]
 
     def player(self, side: str, unum: int) -> Player:
         """The slot of player ``unum`` (1..11) of side 'l'/'r'."""

@@ -40,6 +40,7 @@ def keepaway_teams(w: World, keepers: int, takers: int) -> None:
             p.team = team if u <= n else ""
             p.goalie = False
             p.x, p.y = p.parking_spot()
+    w.refresh_active()
 
 
 def first_show(name: str) -> bytes:

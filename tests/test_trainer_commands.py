@@ -243,6 +243,7 @@ def test_trainer_move_separates_overlapping_players(trainer_world):
     t, w = trainer_world
     q = w.player("r", 1)
     q.team, q.version, q.enabled = "Takers", 15.0, True
+    w.refresh_active()
     w.team_r = "Takers"
     q.x, q.y = 10.0, 10.0
     assert run(t, w, "(move (player Keepers 1) 10.1 10)") == ["(ok move)"]
