@@ -498,7 +498,7 @@ def collisions(world: World) -> None:
     holder = world.ball_holder
     act = world.active
     n = len(act)
-    if not n:
+    if not n or not _overlap(act, ball, bsize, holder):
         return
     collided: set[int] = set()
     ball_hit = False
@@ -567,6 +567,32 @@ def collisions(world: World) -> None:
         if id(p) in collided:
             p.vx *= -0.1
             p.vy *= -0.1
+
+
+def _overlap(act: list, ball, bsize: float, holder) -> bool:
+    """Does anything overlap?  The first pass's tests, in locals: most cycles nothing does and
+    ``collisions`` has nothing more to do."""
+    bx = ball.x
+    by = ball.y
+    seen: list = []
+    for p in act:
+        x = p.x
+        y = p.y
+        s = p.ptype.player_size
+        if p is not holder:
+            dx = bx - x
+            dy = by - y
+            rr = bsize + s
+            if dx * dx + dy * dy < rr * rr:
+                return True
+        for qx, qy, qs in seen:  # (q before p: q.x - p.x and qs + s, as the pass computes them)
+            dx = qx - x
+            dy = qy - y
+            rr = qs + s
+            if dx * dx + dy * dy < rr * rr:
+                return True
+        seen.append((x, y, s))
+    return False
 
 
 def _add(acc: dict, o, x: float, y: float) -> None:

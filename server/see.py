@@ -61,7 +61,8 @@ class _Names:
     """Object names for one naming generation (v6+ short, v1-v5 long)."""
 
     __slots__ = ("flags", "flag_close", "ball", "ball_close", "player_close", "lines",
-                 "too_far", "far_fmt", "full_fmt", "goalie", "flags_new", "flags_old")
+                 "too_far", "far_fmt", "full_fmt", "goalie", "flags_new", "flags_old",
+                 "full_names")
 
     def __init__(self, short: bool) -> None:
         if short:
@@ -82,6 +83,8 @@ class _Names:
         table = [(f.x, f.y, n, c, f.version) for f, n, c in zip(FLAGS, self.flags, self.flag_close)]
         self.flags_new = tuple(t[:4] for t in table)
         self.flags_old = tuple(t[:4] for t in table if t[4] < 4)
+        self.full_names: dict[tuple[str, int, bool], str] = {}
+        """(team as shown, unum, goalie) -> the player's full name, memoised."""
 
 
 _SHORT = _Names(True)
@@ -404,15 +407,6 @@ def _ball(o: _Observer, ball: Any, out: list[str], rng: Any) -> None:
                                           o.gauss)))
 
 
-def _team_name(o: _Observer, sp: Any, q: Any) -> str:
-    """The name the observer is shown (``fixed_teamname_l/r`` hides an opponent's real name)."""
-    if q.side != o.side:
-        fixed = sp.fixed_teamname_l if q.side == "l" else sp.fixed_teamname_r
-        if fixed:
-            return fixed
-    return q.team
-
-
 def _point_dir(o: _Observer, q: Any, d: float, rng: Any) -> str:
     """`` POINT_DIR`` while ``q`` points (v8+), with rcssserver's distance-dependent noise."""
     dx = q.arm_tx - q.x
@@ -446,6 +440,10 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
     wrap = not (-PI <= obody <= PI and -PI <= ohead <= PI)
     ovx, ovy = o.vx, o.vy
     tfar, ttoo, ufar, utoo = o.team_far, o.team_too, o.unum_far, o.unum_too
+    oside = o.side
+    # _team_name: fixed_teamname_l/r hides the opponents' real name
+    opp_fixed = sp.fixed_teamname_r if oside == "l" else sp.fixed_teamname_l
+    full_names = names.full_names
     for q in world.active:
         if q is me or not q.enabled:
             continue
@@ -479,7 +477,7 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
             out.append(" (%s %s %s)" % (names.too_far, ntext, dtext) if high
                        else " (%s %s)" % (names.too_far, dtext))
             continue
-        team = _team_name(o, sp, q)
+        team = q.team if q.side == oside or not opp_fixed else opp_fixed
         if noisy > ufar and _omit(noisy, ufar, utoo, rng):
             name = names.far_fmt % team
             if not high:
@@ -490,7 +488,13 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
             else:
                 out.append(" (%s %s %s)" % (name, ntext, dtext))
             continue
-        name = names.full_fmt % (team, q.unum, names.goalie if q.goalie else "")
+        key = (team, q.unum, q.goalie)
+        name = full_names.get(key)
+        if name is None:
+            if len(full_names) >= _TEXT_CACHE_MAX:
+                full_names.clear()
+            name = full_names[key] = names.full_fmt % (team, q.unum,
+                                                       names.goalie if q.goalie else "")
         if not high:
             out.append(" (%s %s)" % (name, dtext))
             continue
