@@ -33,6 +33,7 @@ from .world import World
 
 
 THINK = b"(think)\0"
+DONE = commands.DONE
 ONLY_INIT = b"(error only_init_allowed_on_init_port)\0"
 UNKNOWN = b"(error unknown_command)\0"
 TOO_LONG = b"(error illegal_command_form)\0"
@@ -483,6 +484,9 @@ class Server:
             # bytes: longer ones were refused on receipt), once per datagram of every cycle
             p = s.obj
             for data in batch:
+                if data == DONE:  # commands.execute's first case, the commonest datagram
+                    p.done = True
+                    continue
                 try:
                     for r in execute(world, p, data):
                         s.send(r)  # not cached: a send can close the session (then it drops)
