@@ -325,8 +325,9 @@ class Server:
 
     # ------------------------------------------------------------------ session sockets
 
-    def _on_session(self, s: Session, data: bytes) -> None:
-        """A datagram on a session's own socket, within its budget."""
+    def _on_session(self, s: Session, data: bytes, _addr: Any = None) -> None:
+        """A datagram on a session's own socket (from its client: the socket is connected),
+        within its budget."""
         if s.closed:
             return
         s.count += 1

@@ -5,6 +5,7 @@ Calls into other modules (the contract, kept here in one place):
 
 * players: ``server.roster.parse_init / add_player / parse_reconnect / reconnect_player``
   (errors as ``InitError.reply``), ``server.commands.execute(world, player, data) -> replies``;
+* a session's datagrams: ``on_datagram(session, data, addr)`` (the server's ``_on_session``);
 * monitors on the player port: ``server.monitor.is_dispinit(data)``,
   ``accept_monitor(world, data, n_monitors) -> (Monitor | None, replies)``,
   ``monitor.handle(world, data) -> replies`` then ``monitor.closed``, ``monitor.show(world)``;
@@ -21,6 +22,7 @@ owns the sessions and decides what happens; this module only moves bytes.
 from __future__ import annotations
 
 import asyncio
+import functools
 import socket
 from typing import Any, Callable
 
@@ -89,7 +91,9 @@ class Session(asyncio.DatagramProtocol):
         self.outbox: list[bytes] = []
         self._hold = self.outbox.append
         self._sendto: Callable[[bytes], None] | None = None
-        self._on_datagram = on_datagram
+        # uvloop calls datagram_received(data, addr): bound here to on_datagram(self, data,
+        # addr) in C (a partial), not through a method that calls it (a frame per datagram)
+        self.datagram_received = functools.partial(on_datagram, self)
         self._on_error = on_error
 
     def label(self) -> str:
@@ -105,9 +109,6 @@ class Session(asyncio.DatagramProtocol):
             transport.sendto(data)
         self._queue.clear()
         self.send = self._sendto = transport.sendto
-
-    def datagram_received(self, data: bytes, addr) -> None:  # type: ignore[override]
-        self._on_datagram(self, data)
 
     def error_received(self, exc: Exception) -> None:  # type: ignore[override]
         self._on_error(self, exc)
