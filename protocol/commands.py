@@ -270,6 +270,9 @@ class ParsedCommands(msgspec.Struct, frozen=True, gc=False):
     commands: list
     error: str | None = None
     error_offset: int = 0
+    plain: bool = False
+    """Every number was written as plain decimal digits (the common fast path): none can be
+    inf or nan, so :func:`is_finite` need not look."""
 
 
 def format_commands(*cmds: _Cmd, nul: bool = True) -> bytes:
@@ -579,7 +582,7 @@ def parse_commands(data: bytes) -> ParsedCommands:
         return ParsedCommands([], "datagram too long", MAX_DATAGRAM)
     fast = _parse_fast(data)
     if fast is not None:
-        return ParsedCommands(fast)
+        return ParsedCommands(fast, plain=True)
     return _parse_full(data)
 
 

@@ -31,9 +31,10 @@ not be able to hold megabytes in the cache."""
 def _plan(data: bytes) -> tuple[tuple, bool]:
     parsed = pc.parse_commands(data)
     steps = []
+    plain = parsed.plain
     for cmd in parsed.commands:
         handler = _HANDLERS.get(type(cmd))
-        if handler is not None and pc.is_finite(cmd):
+        if handler is not None and (plain or pc.is_finite(cmd)):
             steps.append((handler, cmd))
     return tuple(steps), parsed.error is not None
 

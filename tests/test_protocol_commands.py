@@ -5,7 +5,7 @@ from hypothesis import given, settings, strategies as st
 from protocol.commands import (
     ChangeView, Dash, DashLegs, Done, Kick, Say, Tackle, Turn, TurnNeck, clamp, dash_direction,
     format_commands,
-    parse_commands,
+    is_finite, parse_commands,
 )
 from protocol.params import ServerParam
 from tests.test_protocol_conformance import CONF, abbreviated, read_capture
@@ -125,7 +125,11 @@ def test_fast_path_equals_full_grammar(data: bytes) -> None:
         assert full.error is None
         assert fast == full.commands
         assert [repr(x) for x in fast] == [repr(x) for x in full.commands]  # -0.0 vs 0.0
-    assert parse_commands(data + b"\0") == full
+    parsed = parse_commands(data + b"\0")
+    assert (parsed.commands, parsed.error, parsed.error_offset) == (
+        full.commands, full.error, full.error_offset)
+    assert parsed.plain == (fast is not None)  # plain: no inf/nan to look for
+    assert not parsed.plain or all(is_finite(c) for c in parsed.commands)
 
 
 def test_fast_path_takes_agents_commands() -> None:

@@ -148,6 +148,19 @@ def test_bad_datagrams_never_raise():
     assert p.enabled
 
 
+def test_non_finite_arguments_are_ignored():
+    """inf / nan (the full lexer reads them, as rcssserver's atof does) leave a command out;
+    the fast path's plain numbers are never checked and always run."""
+    w = _world()
+    p = roster.add_player(w, "A", 15.0, False)
+    body = p.body_next
+    for junk in [b"(turn 1e400)\0", b"(turn nan)\0", b"(dash inf)\0", b"(dash nan 10)\0"]:
+        commands.execute(w, p, junk)
+    assert p.body_next == body and not p.dash_pending and p.turn_count == 0
+    commands.execute(w, p, b"(turn 30)\0")
+    assert p.turn_count == 1 and p.body_next != body
+
+
 def test_long_junk_is_not_memoised():
     """Hostile 8 KB datagrams must not pile up in the command cache (soak memory check)."""
     w = _world()
