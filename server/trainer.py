@@ -237,6 +237,10 @@ def _changed_players(world: "World", side: str) -> list[bytes]:
             for p in world.players if p.version > 0 and p.type_id != 0]
 
 
+_NAMES: dict[tuple[str, int, bool], str] = {}
+"""(team, unum, goalie) -> ``(p "TEAM" UNUM[ goalie])``, memoised (see_global every cycle)."""
+
+
 def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) -> str:
     """Goals, ball and players as both coaches see them (spec 9.4), without the header."""
     b = world.ball
@@ -245,7 +249,7 @@ def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) 
         parts = [f"((g r) 52.5 0) ((g l) -52.5 0) ((b) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
     else:
         parts = [f"((goal r) 52.5 0) ((goal l) -52.5 0) ((ball) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
-    for p in world.players:
+    for p in world.active:
         if not p.enabled:
             continue
         body = int(round(p.body))
@@ -255,13 +259,19 @@ def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) 
                          f"{body} {neck} {g(p.vx)} {g(p.vy)})")
             continue
         # %g is fmt_num for a float, and positions and velocities are floats
-        s = "(%s %g %g %g %g %d %d" % (_player_name(p), p.x, p.y, p.vx, p.vy, body, neck)
+        key = (p.team, p.unum, p.goalie)
+        name = _NAMES.get(key)
+        if name is None:
+            if len(_NAMES) >= 1024:
+                _NAMES.clear()
+            name = _NAMES[key] = _player_name(p)
+        s = "(%s %g %g %g %g %d %d" % (name, p.x, p.y, p.vx, p.vy, body, neck)
         if with_extras:
-            if p.pointing:
+            if p.arm_expires > 0:  # Player.pointing, .tackling, .kicked: read directly
                 s += " %d" % round(math.degrees(math.atan2(p.arm_ty - p.y, p.arm_tx - p.x)))
-            if p.tackling:
+            if p.tackle_expires > 0:
                 s += " t"
-            elif kicked and p.kicked:
+            elif kicked and p.kick_cycles >= 0:
                 s += " k"
         parts.append(s + ")")
     return " ".join(parts)

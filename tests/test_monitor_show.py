@@ -26,6 +26,7 @@ def capture_world(**sp_over) -> World:
         p.x, p.y = x, y
         p.state = STATE_STAND | (STATE_GOALIE if goalie else 0)
         p.move_count = 1
+    w.refresh_active()
     return w
 
 

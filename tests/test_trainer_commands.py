@@ -19,6 +19,7 @@ def make_world(**sp_over) -> World:
     p.team, p.version, p.enabled, p.goalie = "Keepers", 15.0, True, False
     p.x, p.y = -5.0, -5.0
     w.team_l, w.team_r = "Keepers", ""
+    w.refresh_active()
     return w
 
 
@@ -265,6 +266,7 @@ def test_drop_ball_brings_players_back_into_the_field():
         p.enabled, p.version, p.team = True, 15.0, "Keepers"
         p.x, p.y = x, y
         p.vx = 0.5
+    w.refresh_active()
     w.change_play_mode("play_on")
     drop_ball(w, 50.0, 0.0)
     assert (w.ball.x, w.ball.y) == (50.0, 0.0) and w.play_mode == "play_on"
