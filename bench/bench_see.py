@@ -39,7 +39,7 @@ def make_world(seed: int) -> tuple[World, list]:
             p.team = w.team_name(side)
             p.version, p.enabled = 15.0, True
             players.append(p)
-    w.refresh_active()
+    w.refresh_on_pitch()
     return w, players, rng
 
 

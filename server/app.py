@@ -485,7 +485,7 @@ class Server:
             # bytes: longer ones were refused on receipt), once per datagram of every cycle
             p = s.obj
             for data in batch:
-                if data == DONE:  # commands.execute's first case, the commonest datagram
+                if data == DONE and p.enabled:  # commands.execute's first case, the commonest
                     p.done = True
                     continue
                 try:

@@ -145,7 +145,7 @@ def disable(world: World, p: Player) -> None:
     if world.ball_holder is p:
         world.ball_holder = None
     p.enabled = False
-    world.refresh_active()
+    world.refresh_on_pitch()
     p.state = 0
     p.x, p.y = p.parking_spot()
     p.vx = p.vy = p.ax = p.ay = 0.0

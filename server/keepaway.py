@@ -68,7 +68,7 @@ class KeepawayReferee:
         ball = (world.ball.x, world.ball.y)
         keepers: list = []
         takers: list = []
-        for p in world.active:  # one pass, every cycle
+        for p in world.on_pitch:  # one pass, every cycle
             if p.enabled:
                 (keepers if p.side == "l" else takers).append((p.x, p.y))
         code = self.judge.judge(ball, keepers, takers)

@@ -172,7 +172,7 @@ class Monitor:
                 p = world.player(_SIDES[side], unum)
                 if p.enabled:
                     p.enabled = False
-                    world.refresh_active()
+                    world.refresh_on_pitch()
                     p.x, p.y = p.parking_spot()
             return []
         if text.startswith("(compression"):

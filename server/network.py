@@ -71,7 +71,7 @@ class Session(asyncio.DatagramProtocol):
     """
 
     def __init__(self, kind: str, obj: Any, addr, version: float,
-                 on_datagram: Callable[["Session", bytes], None],
+                 on_datagram: Callable[["Session", bytes, Any], None],
                  on_error: Callable[["Session", Exception], None],
                  allow: int = UNLIMITED) -> None:
         self.kind = kind

@@ -66,7 +66,7 @@ def ball_kickable(world: World, p: Player) -> bool:
 def step(world: World) -> None:
     """Advance the world by one cycle (spec 4.2 items 1-4)."""
     sp = world.sp
-    world.refresh_active()
+    world.refresh_on_pitch()  # insurance: a stale list would leave a player out of the step
     players = [p for p in world.players if p.version]  # slots never taken hold no state
     ban = sp.point_to_ban
     dur = sp.point_to_duration
@@ -225,7 +225,7 @@ def _move_all(world: World) -> None:
     # rcssserver moves the objects in a shuffled order; the noise draws are independent, so a
     # fixed order (ball, then l1..r11) gives the same distribution for less work.
     movers: list = [world.ball]
-    movers.extend(world.active)
+    movers.extend(world.on_pitch)
     for o in movers:
         _inc(world, o)
     collisions(world)
@@ -496,7 +496,7 @@ def collisions(world: World) -> None:
     sp = world.sp
     bsize = sp.ball_size
     holder = world.ball_holder
-    act = world.active
+    act = world.on_pitch
     n = len(act)
     if not n or not _overlap(act, ball, bsize, holder):
         return

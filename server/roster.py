@@ -95,7 +95,7 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
     p.version = version
     p.goalie = goalie
     p.enabled = True
-    world.refresh_active()
+    world.refresh_on_pitch()
     p.state = STATE_STAND | (STATE_GOALIE if goalie else 0)
     p.catch_ban = 0
     p.goalie_moves = 0
@@ -202,6 +202,6 @@ def reconnect_player(world: World, team: str, unum: int) -> Player:
         world.recover(p)
     _set_noise(world, p)
     p.enabled = True
-    world.refresh_active()
+    world.refresh_on_pitch()
     p.state = STATE_STAND | (STATE_GOALIE if p.goalie else 0)
     return p

@@ -444,7 +444,7 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
     # _team_name: fixed_teamname_l/r hides the opponents' real name
     opp_fixed = sp.fixed_teamname_r if oside == "l" else sp.fixed_teamname_l
     full_names = names.full_names
-    for q in world.active:
+    for q in world.on_pitch:
         if q is me or not q.enabled:
             continue
         dx = q.x - px

@@ -249,7 +249,7 @@ def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) 
         parts = [f"((g r) 52.5 0) ((g l) -52.5 0) ((b) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
     else:
         parts = [f"((goal r) 52.5 0) ((goal l) -52.5 0) ((ball) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
-    for p in world.active:
+    for p in world.on_pitch:
         if not p.enabled:
             continue
         body = int(round(p.body))

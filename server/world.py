@@ -257,7 +257,7 @@ class World:
         "team_l", "team_r", "team_size", "score_l", "score_r", "ball_holder", "referees",
         "says", "coach_says", "referee_out",
         "rng_move", "rng_action", "rng_order", "rng_see", "rng_hear", "rng_referee",
-        "rng_collide", "_kicked_off", "active",
+        "rng_collide", "_kicked_off", "on_pitch",
     )
 
     def __init__(self, sp: "ServerParam", pp: "PlayerParam", types: "list[PlayerType]",
@@ -283,11 +283,11 @@ class World:
         self.coach_says: list[tuple[str, str]] = []
         self.referee_out: list[str] = []
         self._kicked_off = False
-        self.active: list[Player] = []
+        self.on_pitch: list[Player] = []
         """The enabled players in slot order (l1..l11, r1..r11), so that the per-cycle loops
-        skip the empty slots: ``refresh_active`` after a player is enabled or disabled (the
-        step refreshes it too).  Users of a list taken earlier in a cycle still test
-        ``enabled``."""
+        skip the empty slots.  Whatever sets ``Player.enabled`` calls ``refresh_on_pitch``
+        (server.roster, commands.disable and the monitor's dispdiscard do; so must a test that
+        builds a scene by hand); each step refreshes it as well."""
         self._seed_generators("start")
         for p in self.players:  # rcssserver's Player constructor: full body even off the pitch
             self.recover(p)
@@ -302,9 +302,9 @@ class World:
         """Has play left before_kick_off once (the generators were re-seeded then)?"""
         return self._kicked_off
 
-    def refresh_active(self) -> None:
-        """Rebuild ``active`` from the slots (a player was enabled or disabled)."""
-        self.active = [p for p in self.players if p.enabled]
+    def refresh_on_pitch(self) -> None:
+        """Rebuild ``on_pitch`` from the slots (a player was enabled or disabled)."""
+        self.on_pitch = [p for p in self.players if p.enabled]
 
     def player(self, side: str, unum: int) -> Player:
         """The slot of player ``unum`` (1..11) of side 'l'/'r'."""

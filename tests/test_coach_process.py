@@ -174,6 +174,7 @@ def test_coach_waits_for_players(tmp_path):
         assert not any(c.startswith("(move") for c in srv.commands)
         p = srv.world.player("r", 3)
         p.enabled, p.version, p.team = True, 12.0, "takers"
+        srv.world.refresh_on_pitch()
         for _ in range(3):
             srv.cycle()
         assert srv.world.play_mode == "play_on"

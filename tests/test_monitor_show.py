@@ -26,7 +26,7 @@ def capture_world(**sp_over) -> World:
         p.x, p.y = x, y
         p.state = STATE_STAND | (STATE_GOALIE if goalie else 0)
         p.move_count = 1
-    w.refresh_active()
+    w.refresh_on_pitch()
     return w
 
 
@@ -41,7 +41,7 @@ def keepaway_teams(w: World, keepers: int, takers: int) -> None:
             p.team = team if u <= n else ""
             p.goalie = False
             p.x, p.y = p.parking_spot()
-    w.refresh_active()
+    w.refresh_on_pitch()
 
 
 def first_show(name: str) -> bytes:

@@ -65,7 +65,7 @@ def build_world():
         p.team, p.version, p.enabled = team, float(ver), True
         p.x, p.y, p.body, p.neck = float(x), float(y), float(body), float(neck)
         players[client] = p
-    w.refresh_active()
+    w.refresh_on_pitch()
     return w, players
 
 

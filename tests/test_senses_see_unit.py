@@ -23,7 +23,7 @@ def world(version: float = 15.0):
     w.team_l, w.team_r = "A", "B"
     me = w.player("l", 1)
     me.team, me.version, me.enabled = "A", version, True
-    w.refresh_active()
+    w.refresh_on_pitch()
     me.x, me.y, me.body, me.neck = -30.0, 20.0, 0.0, 0.0
     w.ball.x, w.ball.y = 100.0, 100.0  # far away, out of every cone
     return w, me
@@ -33,7 +33,7 @@ def other(w, side: str, unum: int, dist: float, deg: float, version: float = 15.
     me = w.player("l", 1)
     q = w.player(side, unum)
     q.team, q.version, q.enabled = w.team_name(side), version, True
-    w.refresh_active()
+    w.refresh_on_pitch()
     q.x = me.x + dist * math.cos(math.radians(deg))
     q.y = me.y + dist * math.sin(math.radians(deg))
     return q

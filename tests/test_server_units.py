@@ -269,3 +269,39 @@ def test_a_failing_close_still_stops_the_server():
         return server.stopped.is_set()
 
     assert asyncio.run(main())
+
+
+def test_a_discarded_players_done_closes_its_session():
+    """A monitor's dispdiscard disables a player but keeps its socket; the next datagram it
+    sends, even a bare (done), closes the session (as every executed datagram of a disabled
+    player does)."""
+    from server.app import Server
+    from server.network import Session
+
+    class Transport:
+        def sendto(self, data, addr=None):
+            pass
+
+        def close(self):
+            pass
+
+    server = Server(ServerParam(synch_mode=True), PlayerParam(), seed=1)
+    sessions = []
+    for i, team in enumerate(("keepers", "takers")):
+        p = roster.add_player(server.world, team, 15.0, False)
+        s = Session("player", p, ("127.0.0.1", 9000 + i), 15.0, server._on_session,
+                    server._on_session_error)
+        s.connection_made(Transport())
+        server.player_sessions[p.index] = s
+        server.by_addr[(0, s.addr)] = s
+        sessions.append(s)
+    server._rebuild_active()
+    gone, kept = sessions
+    gone.obj.enabled = False  # what monitor.handle does on (dispdiscard 1 1)
+    server.world.refresh_on_pitch()
+    for s in sessions:
+        s.pending = [b"(done)\0"]
+    server.run_buffered()
+    assert gone.closed and (0, gone.addr) not in server.by_addr
+    assert server.player_sessions[gone.obj.index] is None and server.active == [kept]
+    assert not kept.closed and kept.obj.done

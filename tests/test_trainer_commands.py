@@ -19,7 +19,7 @@ def make_world(**sp_over) -> World:
     p.team, p.version, p.enabled, p.goalie = "Keepers", 15.0, True, False
     p.x, p.y = -5.0, -5.0
     w.team_l, w.team_r = "Keepers", ""
-    w.refresh_active()
+    w.refresh_on_pitch()
     return w
 
 
@@ -244,7 +244,7 @@ def test_trainer_move_separates_overlapping_players(trainer_world):
     t, w = trainer_world
     q = w.player("r", 1)
     q.team, q.version, q.enabled = "Takers", 15.0, True
-    w.refresh_active()
+    w.refresh_on_pitch()
     w.team_r = "Takers"
     q.x, q.y = 10.0, 10.0
     assert run(t, w, "(move (player Keepers 1) 10.1 10)") == ["(ok move)"]
@@ -266,7 +266,7 @@ def test_drop_ball_brings_players_back_into_the_field():
         p.enabled, p.version, p.team = True, 15.0, "Keepers"
         p.x, p.y = x, y
         p.vx = 0.5
-    w.refresh_active()
+    w.refresh_on_pitch()
     w.change_play_mode("play_on")
     drop_ball(w, 50.0, 0.0)
     assert (w.ball.x, w.ball.y) == (50.0, 0.0) and w.play_mode == "play_on"
