@@ -544,13 +544,20 @@ def _lines(o: _Observer, out: list[str]) -> None:
     px, py = o.x, o.y
     max_lines = 1 if (abs(px) < _HALF_LEN and abs(py) < _HALF_WID) else 2
     count = 0
+    body, head = o.body, o.head
     for i, axis, val in _LINE_GEOM:
         if axis == "x":
             normal = (0.0 if px < val else PI) if val < 0 else (PI if px > val else 0.0)
         else:
             normal = (_HALF_PI if py < val else -_HALF_PI) if val < 0 else (
                 -_HALF_PI if py > val else _HALF_PI)
-        sight = normalize_angle(normal - o.body - o.head)
+        sight = normal - body - head  # normalize_angle, inlined (four lines a see)
+        if sight > TWO_PI or sight < -TWO_PI:
+            sight = _fmod(sight, TWO_PI)
+        if sight < -PI:
+            sight += TWO_PI
+        if sight > PI:
+            sight -= TWO_PI
         if sight >= _HALF_PI or sight <= -_HALF_PI:
             continue
         if axis == "x":
