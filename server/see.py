@@ -551,13 +551,7 @@ def _lines(o: _Observer, out: list[str]) -> None:
         else:
             normal = (_HALF_PI if py < val else -_HALF_PI) if val < 0 else (
                 -_HALF_PI if py > val else _HALF_PI)
-        sight = normal - body - head  # normalize_angle, inlined (four lines a see)
-        if sight > TWO_PI or sight < -TWO_PI:
-            sight = _fmod(sight, TWO_PI)
-        if sight < -PI:
-            sight += TWO_PI
-        if sight > PI:
-            sight -= TWO_PI
+        sight = normalize_angle(normal - body - head)
         if sight >= _HALF_PI or sight <= -_HALF_PI:
             continue
         if axis == "x":
