@@ -164,7 +164,7 @@ class _Observer:
                  "obj_memo", "vis_dist", "land_max", "ball_max", "player_max", "flag_far",
                  "flag_too", "ball_far", "ball_too", "unum_far", "unum_too", "team_far",
                  "team_too", "side", "pt", "land_rate", "land_frate", "obj_rate", "obj_frate",
-                 "sp")
+                 "sp", "wrap", "land_cache", "obj_cache")
 
     def __init__(self, sp: Any, p: Any) -> None:
         self.sp = sp
@@ -221,6 +221,12 @@ class _Observer:
                 self.fy = y + fd * math.sin(a)
         else:
             self.fx, self.fy = x, y
+        # body or head outside [-pi, pi]: the directions need _rel_dir's fmod branches
+        self.wrap = not (-PI <= body <= PI and -PI <= head <= PI)
+        # the noise-free distance texts by quantised log distance, when the focus is the self
+        exact = self.self_focus and not self.gauss
+        self.land_cache = self.land_memo.cache if exact else None
+        self.obj_cache = self.obj_memo.cache if exact else None
 
     def deg(self, rad: float) -> int:
         return round(rad * RAD2DEG) if self.rnd else int(rad * RAD2DEG)
@@ -336,10 +342,10 @@ def _flags(o: _Observer, out: list[str], rng: Any) -> None:
     half, vmax, near = o.half, o.land_max, o.vis_dist
     near2 = near * near * (1.0 + 1e-9)
     high = o.high
-    memo = o.land_memo.cache if o.self_focus and not o.gauss else None
+    memo = o.land_cache
     lq = o.land_q
     body, head = o.body, o.head
-    wrap = not (-PI <= body <= PI and -PI <= head <= PI)
+    wrap = o.wrap
     rnd = o.rnd
     ffar, ftoo = o.flag_far, o.flag_too
     fspan = ftoo - ffar
@@ -433,11 +439,11 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
     sp = world.sp
     v = o.version
     px, py, half, pmax, near, high = o.x, o.y, o.half, o.player_max, o.vis_dist, o.high
-    memo = o.obj_memo.cache if o.self_focus and not o.gauss else None
+    memo = o.obj_cache
     oq = o.obj_q
     rnd = o.rnd
     obody, ohead = o.body, o.head
-    wrap = not (-PI <= obody <= PI and -PI <= ohead <= PI)
+    wrap = o.wrap
     ovx, ovy = o.vx, o.vy
     tfar, ttoo, ufar, utoo = o.team_far, o.team_too, o.unum_far, o.unum_too
     oside = o.side
