@@ -31,9 +31,11 @@ def key_of_run(run_dir: Path) -> str | None:
     from launch.options import read_run_config
 
     run = read_run_config(run_dir)
+    if run is None:
+        return None
     try:
         return bench_key(run["keepers"], run["takers"], run["field"], run["taker_policy"],
-                         run["synch"]) if run is not None else None
+                         run["synch"])
     except KeyError:
         return None
 

@@ -25,7 +25,8 @@ from typing import Any, Callable
 
 from launch import benchmarks
 from launch.kwy import read_kwy
-from launch.options import THINK_TIMEOUT, read_run_config, valid_timeout
+from launch.options import read_run_config
+from protocol.params import THINK_TIMEOUT, valid_think_timeout
 
 TASK_KEYS = ("keepers", "takers", "field", "taker_policy", "synch", "referee", "server_arg")
 """What must be the same in every evaluated run: the task itself (the server settings too)."""
@@ -259,7 +260,7 @@ def main(argv: list[str]) -> int:
     a = p.parse_args(argv)
     if a.seeds < 1 or a.episodes < 1:
         p.error("--seeds and --episodes must be at least 1")
-    if not valid_timeout(a.think_timeout):
+    if not valid_think_timeout(a.think_timeout):
         p.error("--think-timeout must be a positive number of seconds")
     a.out = a.out or a.runs[0].resolve().parent / "evaluation"
     result = evaluate(a)

@@ -9,11 +9,12 @@ keepaway.py: half_time -1, use_offside off, stamina_inc_max 3500, synch_offset 8
 from __future__ import annotations
 
 import argparse
-import math
 import secrets
 import tomllib
 from pathlib import Path
 from typing import Any
+
+from protocol.params import THINK_TIMEOUT, valid_think_timeout
 
 KEEPER_POLICIES = ("learned", "handcoded", "handcoded-untuned", "hold", "random")
 """The keeper's built-in policies (player/policies/factory.py); ``module:Class`` is passed through."""
@@ -28,15 +29,6 @@ LAUNCHER_SERVER_PARAMS = {
 }
 """What keepaway.sh passes to rcssserver besides ports, logging and the referee choice
 (keepaway-players.md 12.1)."""
-
-
-THINK_TIMEOUT = 1.25
-"""rcssserver's synchronous wait for every (done), in seconds (server.app.MISSED_TIMEOUT)."""
-
-
-def valid_timeout(seconds: float) -> bool:
-    """A usable --think-timeout: a positive, finite number of seconds."""
-    return 0.0 < seconds and math.isfinite(seconds)
 
 
 def keeper_policy(name: str) -> str:
@@ -126,7 +118,7 @@ def finish(args: argparse.Namespace) -> argparse.Namespace:
     if args.freeze_keepers and args.load_weights is None:
         raise SystemExit("launch: --freeze-keepers needs --load-weights DIR (frozen keepers play "
                          "learned weights)")
-    if not valid_timeout(args.think_timeout):
+    if not valid_think_timeout(args.think_timeout):
         raise SystemExit("launch: --think-timeout must be a positive number of seconds")
     for a in args.server_arg:
         if "=" not in a:

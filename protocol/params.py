@@ -37,6 +37,15 @@ B, I, F, S = bool, int, float, str
 MONITOR_VERSION = 999
 """The version monitors and game logs get: every parameter, including the two never sent to clients."""
 
+THINK_TIMEOUT = 1.25
+"""rcssserver's synchronous-mode wait for every (done) of a cycle, in seconds (25 x 50 ms);
+the server's and the launcher's ``--think-timeout`` default."""
+
+
+def valid_think_timeout(seconds: float) -> bool:
+    """A usable ``--think-timeout``: a positive, finite number of seconds."""
+    return 0.0 < seconds < math.inf
+
 
 class ParamError(ValueError):
     """An unknown parameter name or a value of the wrong kind."""

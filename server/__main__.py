@@ -34,15 +34,15 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--max-missed", type=int, default=20, metavar="N",
                     help="synchronous mode: shut down after more than N consecutive missed "
                          "cycles, as rcssserver does (0 = never)")
-    from .app import MISSED_TIMEOUT
+    from protocol.params import THINK_TIMEOUT, valid_think_timeout
 
-    ap.add_argument("--think-timeout", type=float, default=MISSED_TIMEOUT, metavar="SECONDS",
+    ap.add_argument("--think-timeout", type=float, default=THINK_TIMEOUT, metavar="SECONDS",
                     help="synchronous mode: how long a cycle waits for every (done) before it "
                          "counts as missed and goes on (default 1.25, rcssserver's). A missed "
                          "cycle makes the game depend on machine load; a longer wait keeps a "
                          "seeded run reproducible on a busy machine")
     a = ap.parse_args(argv)
-    if not 0 < a.think_timeout < float("inf"):
+    if not valid_think_timeout(a.think_timeout):
         ap.error("--think-timeout must be a positive number of seconds")
     return a
 

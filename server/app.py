@@ -21,7 +21,8 @@ import asyncio
 import sys
 from typing import Any
 
-from protocol.params import MONITOR_VERSION, PlayerParam, ServerParam, generate_player_types
+from protocol.params import (MONITOR_VERSION, THINK_TIMEOUT, PlayerParam, ServerParam,
+                             generate_player_types)
 
 from . import commands, hear, monitor, physics, roster, see, see_timing, trainer
 from .fullstate import fullstate_message
@@ -33,12 +34,9 @@ from .world import World
 
 
 THINK = b"(think)\0"
-DONE = commands.DONE
 ONLY_INIT = b"(error only_init_allowed_on_init_port)\0"
 UNKNOWN = b"(error unknown_command)\0"
 TOO_LONG = b"(error illegal_command_form)\0"
-MISSED_TIMEOUT = 1.25
-"""rcssserver's wait for the (done)s of one cycle, in seconds (25 * 50 ms)."""
 
 
 def _log_text(data: bytes) -> str:
@@ -63,7 +61,7 @@ class Server:
     def __init__(self, sp: ServerParam, pp: PlayerParam, seed: int, host: str = "127.0.0.1",
                  max_missed: int = 20, logs: Any = None,
                  limits: LimitParams | None = None,
-                 think_timeout: float = MISSED_TIMEOUT) -> None:
+                 think_timeout: float = THINK_TIMEOUT) -> None:
         self.sp = sp
         self.host = host
         self.max_missed = max_missed
@@ -485,9 +483,6 @@ class Server:
             # bytes: longer ones were refused on receipt), once per datagram of every cycle
             p = s.obj
             for data in batch:
-                if data == DONE and p.enabled:  # commands.execute's first case, the commonest
-                    p.done = True
-                    continue
                 try:
                     for r in execute(world, p, data):
                         s.send(r)  # not cached: a send can close the session (then it drops)

@@ -6,7 +6,7 @@ the caller after the periodic sense_body, as rcssserver does in ``doSendSenseBod
 
 from __future__ import annotations
 
-from math import atan2, cos, degrees, radians, sin, sqrt
+from math import cos, degrees, radians, sin, sqrt
 
 from .physics import th
 
@@ -50,12 +50,7 @@ def _v14(world: World, p: Player, v: int) -> bytes:
     vx = p.vx
     vy = p.vy
     neck = p.neck * _DEG2RAD  # radians(), the same product
-    direction = 0.0 if vx == 0.0 and vy == 0.0 else atan2(vy, vx)  # physics.th, inlined
-    head = (direction - p.body * _DEG2RAD - neck) * _RAD2DEG  # degrees(): the same product
-    while head > 180.0:  # _norm, inlined
-        head -= 360.0
-    while head < -180.0:
-        head += 360.0
+    head = (th(vx, vy) - p.body * _DEG2RAD - neck) * _RAD2DEG  # degrees(): the same product
     key = (p.say_count, p.turn_neck_count, p.catch_count, p.move_count, p.change_view_count,
            p.arm_movable, p.pointto_count, p.attentionto_count, p.tackle_expires,
            p.tackle_count, p.collided & 7, p.foul_expires, p.card, v, p.change_focus_count,
@@ -76,7 +71,7 @@ def _v14(world: World, p: Player, v: int) -> bytes:
     text = ("(sense_body %d (view_mode %s %s) (stamina %g %g %g) (speed %g %d) (head_angle %d)"
             " (kick %d) (dash %d) (turn %d)%s") % (
         world.time, p.view_quality, p.view_width, p.stamina, p.effort, p.capacity,
-        round(sqrt(vx * vx + vy * vy) / 0.01) * 0.01, int(head),
+        round(sqrt(vx * vx + vy * vy) / 0.01) * 0.01, int(_norm(head)),
         int(neck * _RAD2DEG), p.kick_count, p.dash_count, p.turn_count, tail)
     return text.encode("latin-1")
 

@@ -69,8 +69,7 @@ class KeepawayReferee:
         keepers: list = []
         takers: list = []
         for p in world.on_pitch:  # one pass, every cycle
-            if p.enabled:
-                (keepers if p.side == "l" else takers).append((p.x, p.y))
+            (keepers if p.side == "l" else takers).append((p.x, p.y))
         code = self.judge.judge(ball, keepers, takers)
         if code is None:
             return

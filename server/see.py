@@ -451,7 +451,7 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
     opp_fixed = sp.fixed_teamname_r if oside == "l" else sp.fixed_teamname_l
     full_names = names.full_names
     for q in world.on_pitch:
-        if q is me or not q.enabled:
+        if q is me:
             continue
         dx = q.x - px
         dy = q.y - py
@@ -550,14 +550,13 @@ def _lines(o: _Observer, out: list[str]) -> None:
     px, py = o.x, o.y
     max_lines = 1 if (abs(px) < _HALF_LEN and abs(py) < _HALF_WID) else 2
     count = 0
-    body, head = o.body, o.head
     for i, axis, val in _LINE_GEOM:
         if axis == "x":
             normal = (0.0 if px < val else PI) if val < 0 else (PI if px > val else 0.0)
         else:
             normal = (_HALF_PI if py < val else -_HALF_PI) if val < 0 else (
                 -_HALF_PI if py > val else _HALF_PI)
-        sight = normalize_angle(normal - body - head)
+        sight = normalize_angle(normal - o.body - o.head)
         if sight >= _HALF_PI or sight <= -_HALF_PI:
             continue
         if axis == "x":

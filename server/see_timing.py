@@ -100,20 +100,11 @@ def visual_due(p: Any) -> bool:
 def ticks_due(p: Any, n: int) -> int:
     """``n`` visual ticks for ``p`` at once: how many sees they bring, the counter left as
     ``n`` calls of ``visual_due`` leave it (a counter at or above the interval, after a
-    narrower view, sees at its next tick).  ``see_interval`` inline: twice per player and
-    cycle."""
+    narrower view, sees at its next tick)."""
     if n <= 0:
         return 0
-    if p.synch_see:
-        interval = _SYNCH_MODE[p.view_width][1]
-    else:
-        interval = _TIMER_MODE[p.view_width][1]
-        if p.view_quality == "low":
-            interval //= 2
-    c = p.see_count
-    if c >= interval:
-        c = interval - 1
-    c += n
+    interval = see_interval(p)
+    c = min(p.see_count, interval - 1) + n
     p.see_count = c % interval
     return c // interval
 

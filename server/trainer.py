@@ -237,10 +237,6 @@ def _changed_players(world: "World", side: str) -> list[bytes]:
             for p in world.players if p.version > 0 and p.type_id != 0]
 
 
-_NAMES: dict[tuple[str, int, bool], str] = {}
-"""(team, unum, goalie) -> ``(p "TEAM" UNUM[ goalie])``, memoised (see_global every cycle)."""
-
-
 def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) -> str:
     """Goals, ball and players as both coaches see them (spec 9.4), without the header."""
     b = world.ball
@@ -250,8 +246,6 @@ def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) 
     else:
         parts = [f"((goal r) 52.5 0) ((goal l) -52.5 0) ((ball) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
     for p in world.on_pitch:
-        if not p.enabled:
-            continue
         body = int(round(p.body))
         neck = int(round(p.neck))
         if version < 7:
@@ -259,19 +253,13 @@ def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) 
                          f"{body} {neck} {g(p.vx)} {g(p.vy)})")
             continue
         # %g is fmt_num for a float, and positions and velocities are floats
-        key = (p.team, p.unum, p.goalie)
-        name = _NAMES.get(key)
-        if name is None:
-            if len(_NAMES) >= 1024:
-                _NAMES.clear()
-            name = _NAMES[key] = _player_name(p)
-        s = "(%s %g %g %g %g %d %d" % (name, p.x, p.y, p.vx, p.vy, body, neck)
+        s = "(%s %g %g %g %g %d %d" % (_player_name(p), p.x, p.y, p.vx, p.vy, body, neck)
         if with_extras:
-            if p.arm_expires > 0:  # Player.pointing, .tackling, .kicked: read directly
+            if p.pointing:
                 s += " %d" % round(math.degrees(math.atan2(p.arm_ty - p.y, p.arm_tx - p.x)))
-            if p.tackle_expires > 0:
+            if p.tackling:
                 s += " t"
-            elif kicked and p.kick_cycles >= 0:
+            elif kicked and p.kicked:
                 s += " k"
         parts.append(s + ")")
     return " ".join(parts)
