@@ -7,10 +7,14 @@
 2. The floor: a bare Python UDP loop that sends every player datagrams of exactly those sizes,
    then ``(think)``, waits for the 5 ``(done)``s and repeats; nothing else.  Like the server
    (and rcssserver) it gives each client its own socket and waits on them with epoll, which is
-   what the protocol asks of any server.  The same client process code talks to it.
+   what the protocol asks of any server.  The same client process code talks to it.  It
+   sleeps in epoll for the (done)s, as issue 3 defines it.
+3. The busy floor: the same loop waiting as the server waits, by the server's own busy-wait
+   policy (server.busywait), so that what the server gains by polling is not mistaken for
+   less work of its own: polling helps a bare loop far more than it helps the server.
 
-Server and floor are measured in alternating rounds (the machine is shared, so load drifts);
-prints the medians of cycles/s, their ratio (target >= 50%), the CPU per cycle of both, the
+Server and floors are measured in alternating rounds (the machine is shared, so load drifts);
+prints the medians of cycles/s, the ratios (target >= 50% of the floor), the CPU per cycle, the
 server's peak RSS, and the CPU per cycle of the server's Python work alone (the same game
 stepped in this process without sockets).
 Run: ``.venv/bin/python bench/bench_server.py [--seconds S] [--rounds N]`` (< 60 s by default).
@@ -21,6 +25,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import select
 import selectors
 import signal
@@ -32,6 +37,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from server.busywait import BUDGET_US, BusyWait  # noqa: E402
 HOST = "127.0.0.1"
 N_PLAYERS = 5
 
@@ -107,9 +115,11 @@ def run_clients(port: int, seconds: float, warmup: float) -> dict:
 # ------------------------------------------------------------------ the floor
 
 
-def run_floor(port: int, patterns_file: str) -> None:
+def run_floor(port: int, patterns_file: str, busy_us: float) -> None:
     """A bare UDP loop: per cycle, datagrams of the recorded sizes to each player, (think),
-    then wait for every (done).  No parsing beyond spotting '(done'.
+    then wait for every (done).  No parsing beyond spotting '(done'.  With ``busy_us`` > 0 it
+    waits as the server does, by the server's own policy (server.busywait): polling for up to
+    that long while recent answers came fast, else sleeping in epoll.
 
     Each client gets its own socket, which sends its datagrams and reads its answers, and the
     loop waits on all of them with epoll: that is the protocol's pattern (rcssserver answers
@@ -136,7 +146,16 @@ def run_floor(port: int, patterns_file: str) -> None:
     for i, s in enumerate(socks):
         ep.register(s.fileno(), select.EPOLLIN)
     index = {s.fileno(): i for i, s in enumerate(socks)}
+    try:
+        _floor_loop(socks, blobs, ep, index, think, BusyWait(busy_us))
+    except ConnectionRefusedError:  # the clients are gone: the round is over
+        return
+
+
+def _floor_loop(socks: list, blobs: list, ep, index: dict, think: bytes, policy) -> None:
+    """Per cycle: each player's datagrams and (think), then wait for every (done)."""
     k = 0
+    clock = time.perf_counter
     while True:
         for i, s in enumerate(socks):
             pat = blobs[i]
@@ -145,8 +164,10 @@ def run_floor(port: int, patterns_file: str) -> None:
             s.send(think)
         k += 1
         waiting = set(range(N_PLAYERS))
+        t0 = clock()
+        spin_end = t0 + policy.budget if policy.wanted() else t0
         while waiting:
-            for fd, _ev in ep.poll():
+            for fd, _ev in ep.poll(0 if clock() < spin_end else -1):
                 s = socks[index[fd]]
                 while True:
                     try:
@@ -155,6 +176,7 @@ def run_floor(port: int, patterns_file: str) -> None:
                         break
                     if b"(done" in data:
                         waiting.discard(index[fd])
+        policy.record(clock() - t0)
 
 
 # ------------------------------------------------------------------ the server's own work
@@ -251,14 +273,20 @@ def _server_round(env: dict, seconds: float) -> tuple[dict, int]:
         cpu0 = _cpu_s(server.pid)
         res = _clients(port, seconds, 1.5)
         res["cpu_per_cycle"] = (_cpu_s(server.pid) - cpu0) / max(1, res["total_cycles"])
-        return res, _rss_kb(server.pid)
+        rss = _rss_kb(server.pid)
+        os.killpg(server.pid, signal.SIGTERM)  # it prints how many cycles ended in a busy wait
+        out = server.communicate(timeout=10)[0].decode("latin-1")
+        m = re.search(r"stopped after (\d+) steps; (\d+) cycles ended in a busy wait", out)
+        res["busy_share"] = int(m.group(2)) / max(1, int(m.group(1))) if m else float("nan")
+        return res, rss
     finally:
         _kill(server)
 
 
-def _floor_round(env: dict, seconds: float, pfile: Path) -> dict:
+def _floor_round(env: dict, seconds: float, pfile: Path, busy_us: float) -> dict:
     fport = _free_port()
-    floor = subprocess.Popen([sys.executable, __file__, "--floor", str(fport), str(pfile)],
+    floor = subprocess.Popen([sys.executable, __file__, "--floor", str(fport), str(pfile),
+                              str(busy_us)],
                              env=env, stdout=subprocess.PIPE, start_new_session=True)
     try:
         floor.stdout.readline()  # "ready": bound (a client's init sent earlier would be lost)
@@ -275,18 +303,18 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=4.0, help="measurement per round")
     ap.add_argument("--rounds", type=int, default=3, help="alternating server/floor rounds")
     ap.add_argument("--client", nargs=3)
-    ap.add_argument("--floor", nargs=2)
+    ap.add_argument("--floor", nargs=3)
     a = ap.parse_args()
     if a.client:
         print(json.dumps(run_clients(int(a.client[0]), float(a.client[1]), float(a.client[2]))))
         return
     if a.floor:
-        run_floor(int(a.floor[0]), a.floor[1])
+        run_floor(int(a.floor[0]), a.floor[1], float(a.floor[2]))
         return
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     pfile = Path(f"/tmp/bench_server_patterns_{os.getpid()}.json")
-    srv, flo, rss = [], [], 0
-    srv_cpu, flo_cpu = [], []
+    srv, srv_cpu, busy, rss = [], [], [], 0
+    floors: dict[float, tuple[list[float], list[float]]] = {0.0: ([], []), BUDGET_US: ([], [])}
     sizes: list[int] = []
     try:
         for k in range(a.rounds):
@@ -294,22 +322,31 @@ def main() -> None:
             rss = max(rss, r)
             srv.append(res["cycles"] / res["seconds"])
             srv_cpu.append(res["cpu_per_cycle"])
+            busy.append(res["busy_share"])
             if k == 0:
                 pfile.write_text(json.dumps(res["patterns"]))
                 sizes = [sum(c[:-1]) for p in res["patterns"] for c in p]
-            fres = _floor_round(env, a.seconds, pfile)
-            flo.append(fres["cycles"] / fres["seconds"])
-            flo_cpu.append(fres["cpu_per_cycle"])
+            for budget, (rates, cpus) in floors.items():
+                fres = _floor_round(env, a.seconds, pfile, budget)
+                rates.append(fres["cycles"] / fres["seconds"])
+                cpus.append(fres["cpu_per_cycle"])
     finally:
         pfile.unlink(missing_ok=True)
-    s_med, f_med = statistics.median(srv), statistics.median(flo)
+    s_med = statistics.median(srv)
+    (flo, flo_cpu), (bflo, _bcpu) = floors[0.0], floors[BUDGET_US]
+    f_med, b_med = statistics.median(flo), statistics.median(bflo)
     print("bench_server: synchronous mode, 5 players (3v2 keepaway), each (think) answered with "
-          "one command + (done); server and floor measured in alternating rounds")
-    print(f"  server:          {s_med:8.1f} cycles/s  median of {', '.join(f'{x:.0f}' for x in srv)}")
+          "one command + (done); server and floors measured in alternating rounds")
+    print(f"  server:          {s_med:8.1f} cycles/s  median of {', '.join(f'{x:.0f}' for x in srv)}"
+          f"; {100.0 * statistics.median(busy):.0f} % of its cycles ended in a busy wait "
+          f"(server/busywait.py)")
     print(f"  transport floor: {f_med:8.1f} cycles/s  median of {', '.join(f'{x:.0f}' for x in flo)}"
           f"  (bare Python UDP, same message sizes: {sum(sizes) / max(1, len(sizes)):.0f} "
-          f"bytes/player/cycle + think)")
+          f"bytes/player/cycle + think; sleeps in epoll for the (done)s)")
     print(f"  ratio:           {100.0 * s_med / f_med:8.1f} %  (target >= 50 %)")
+    print(f"  busy floor:      {b_med:8.1f} cycles/s  median of {', '.join(f'{x:.0f}' for x in bflo)}"
+          f"  (the same floor waiting by the server's busy-wait policy): ratio "
+          f"{100.0 * s_med / b_med:.1f} %")
     sc, fc = statistics.median(srv_cpu) * 1e6, statistics.median(flo_cpu) * 1e6
     print(f"  CPU per cycle:   server {sc:.0f} us, floor {fc:.0f} us  (medians; less sensitive to "
           f"machine load than cycles/s)")

@@ -10,7 +10,9 @@ line; ``server.clock`` (server.clock) drives the cycles.  One cycle (spec 4.2, 1
 
 Synchronous mode is event-driven: the next step runs the moment the last awaited ``(done)``
 arrives (players, plus the trainer / online coaches whose eye is on), or after 1250 ms; no
-polling.  Datagrams received during a think phase are executed at its end in a fixed order
+polling sleeps.  While recent cycles' answers came within microseconds, ``python -m server``
+reads the last ones by polling the clients' sockets for up to 200 us instead of sleeping in
+the event loop (server.busywait: the core stays awake and the next step runs sooner).  Datagrams received during a think phase are executed at its end in a fixed order
 (players l1..r11, online coaches, trainer, each in arrival order) so that a run with a fixed
 seed is reproducible to the bit.  In real-time mode commands are executed as they arrive.
 """
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import asyncio
 import sys
+from time import perf_counter
 from typing import Any
 
 from protocol.params import (MONITOR_VERSION, THINK_TIMEOUT, PlayerParam, ServerParam,
@@ -27,6 +30,7 @@ from protocol.params import (MONITOR_VERSION, THINK_TIMEOUT, PlayerParam, Server
 from . import commands, hear, monitor, physics, roster, see, see_timing, trainer
 from .fullstate import fullstate_message
 from .body import sense_body_message
+from .busywait import BusyWait
 from .limits import REFUSED, LimitParams, Limits
 from .network import Endpoint, Session, clip, open_session_socket, open_wellknown
 from .referees import standard_referees
@@ -61,7 +65,8 @@ class Server:
     def __init__(self, sp: ServerParam, pp: PlayerParam, seed: int, host: str = "127.0.0.1",
                  max_missed: int = 20, logs: Any = None,
                  limits: LimitParams | None = None,
-                 think_timeout: float = THINK_TIMEOUT) -> None:
+                 think_timeout: float = THINK_TIMEOUT,
+                 busy_wait_us: float = 0.0) -> None:
         self.sp = sp
         self.host = host
         self.max_missed = max_missed
@@ -98,6 +103,10 @@ class Server:
         self._post_think: list[str] = []
         self.missed_in_row = 0
         self.held = roster.HeldInits()
+        self.busy = BusyWait(busy_wait_us)
+        self._wait_start = 0.0
+        self._spinning = False
+        self._cycle_due = False
         self.stopped: asyncio.Event | None = None  # created in start()
         self._monitor_count = 0
 
@@ -122,6 +131,9 @@ class Server:
         """The SIGTERM / SIGINT handler: close, and end run() even if closing fails, so that a
         server whose launcher died (PR_SET_PDEATHSIG sends SIGTERM) cannot outlive it."""
         try:
+            if self.synch:
+                print(f"server: stopped after {self.steps} steps; {self.busy.cycles} cycles "
+                      f"ended in a busy wait for their (done)s", flush=True)
             self.close()
         finally:
             if self.stopped is not None:
@@ -714,6 +726,40 @@ class Server:
         self._deadline = self.loop.time() + self.think_timeout
         if self._timeout is None:
             self._timeout = self.loop.call_at(self._deadline, self._watchdog)
+        self._wait_start = perf_counter()
+        if not self._spinning and self.busy.wanted():
+            self._busy_wait()
+
+    def _busy_wait(self) -> None:
+        """Poll the awaited clients' sockets instead of sleeping in the event loop, for at most
+        the busy-wait budget per cycle (server.busywait says when and why).  The cycle their
+        last (done) completes runs here, not from inside the datagram's handler, and the next
+        wait goes on in this loop, so the stack does not grow; datagrams are handled exactly as
+        the loop would hand them over.  Returns to the loop when the budget runs out, the
+        policy says stop, or the server stops."""
+        self._spinning = True
+        busy = self.busy
+        try:
+            while True:
+                end = perf_counter() + busy.budget
+                while self.thinking and not self._cycle_due:
+                    for s in tuple(self.awaiting):
+                        while s.poll() and not self._cycle_due:
+                            pass
+                    if perf_counter() > end:
+                        break
+                if not self._cycle_due:
+                    return
+                self._cycle_due = False
+                busy.cycles += 1
+                self.synch_cycle()
+                if not busy.wanted():
+                    return
+        finally:
+            self._spinning = False
+            if self._cycle_due:  # synch_cycle raised: the cycle still runs, from the loop
+                self._cycle_due = False
+                self.loop.call_soon(self.synch_cycle)
 
     def _watchdog(self) -> None:
         """One timer for all cycles: it re-arms itself to the current think deadline instead of
@@ -736,6 +782,10 @@ class Server:
         if self.thinking and not self.awaiting:
             self.thinking = False
             self.missed_in_row = 0
+            self.busy.record(perf_counter() - self._wait_start)
+            if self._spinning:
+                self._cycle_due = True  # _busy_wait runs it
+                return
             self.synch_cycle()
 
     def _missed(self) -> None:

@@ -272,32 +272,35 @@ def test_bad_input_answers(start_server, client_factory):
     assert s.alive()
 
 
-def test_same_seed_same_game(start_server, client_factory):
-    def run() -> list[str]:
-        s = start_server("server::synch_mode=true", "server::coach=true", "--seed", "42")
-        t = client_factory(s.coach_port)
-        _trainer(t)
-        a = client_factory(s.port)
-        b = client_factory(s.port)
-        _join(a, "A")
-        _join(b, "B")
-        a.until("(think)")
-        a.send("(done)")
-        b.until("(think)")  # both now wait in the same think phase
-        a.until("(think)")
-        t.send("(change_mode play_on)")
-        time.sleep(0.3)  # let the server read it before the (done)s end this think phase
-        a.send("(done)")
-        b.send("(done)")
-        _ok(t, "(ok change_mode")
-        seen = []
-        for i in range(25):
-            seen.append(_think(a, "(dash 100 30)" if i % 3 else "(turn 40)"))
-            seen.append(_think(b, "(dash 80)"))
-        s.kill()
-        return seen
+def seeded_game(start_server, client_factory, *args: str, cycles: int = 25):
+    """Two raw players and a trainer, seed 42, from play_on: ``cycles`` cycles of scripted
+    commands; returns (the sense_bodies they saw, the running server)."""
+    s = start_server("server::synch_mode=true", "server::coach=true", "--seed", "42", *args)
+    t = client_factory(s.coach_port)
+    _trainer(t)
+    a = client_factory(s.port)
+    b = client_factory(s.port)
+    _join(a, "A")
+    _join(b, "B")
+    a.until("(think)")
+    a.send("(done)")
+    b.until("(think)")  # both now wait in the same think phase
+    a.until("(think)")
+    t.send("(change_mode play_on)")
+    time.sleep(0.3)  # let the server read it before the (done)s end this think phase
+    a.send("(done)")
+    b.send("(done)")
+    _ok(t, "(ok change_mode")
+    seen = []
+    for i in range(cycles):
+        seen.append(_think(a, "(dash 100 30)" if i % 3 else "(turn 40)"))
+        seen.append(_think(b, "(dash 80)"))
+    return seen, s
 
-    first, second = run(), run()
+
+def test_same_seed_same_game(start_server, client_factory):
+    first = seeded_game(start_server, client_factory)[0]
+    second = seeded_game(start_server, client_factory)[0]
     assert first == second
     assert len(set(first)) > 20  # noise on: bodies differ from cycle to cycle
 

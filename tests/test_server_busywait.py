@@ -1,0 +1,96 @@
+"""The synchronous server's busy wait for the last (done)s: its policy, ``Session.poll``, and
+that a game is the same to the bit with it on or off (server.busywait)."""
+
+from __future__ import annotations
+
+import re
+import socket
+import time
+
+import pytest
+
+from server.busywait import BusyWait
+from server.network import Session
+
+from .test_server_e2e import seeded_game
+
+pytestmark = pytest.mark.timeout(60)
+
+
+def test_policy_polls_only_while_answers_come_fast():
+    b = BusyWait(200.0, cores=2)
+    assert b.budget == pytest.approx(200e-6)
+    assert not b.wanted()  # starts by sleeping and measuring
+    for _ in range(40):
+        b.record(30e-6)
+    assert b.wanted()
+    for _ in range(40):  # clients that need the CPU themselves (the launcher's stack)
+        b.record(450e-6)
+    assert not b.wanted()
+    for _ in range(40):
+        b.record(30e-6)
+    assert b.wanted()
+
+
+def test_policy_never_polls_on_one_core_or_with_no_budget():
+    for b in (BusyWait(200.0, cores=1), BusyWait(0.0, cores=2)):
+        for _ in range(100):
+            b.record(0.0)
+        assert b.budget == 0.0 and not b.wanted()
+    with pytest.raises(ValueError):
+        BusyWait(-1.0)
+
+
+def _pair():
+    client = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    client.bind(("127.0.0.1", 0))
+    srv = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    srv.bind(("127.0.0.1", 0))
+    srv.connect(client.getsockname())
+    srv.setblocking(False)
+    return client, srv
+
+
+def test_poll_hands_on_datagrams_in_order_then_reports_errors():
+    client, srv = _pair()
+    got, errors = [], []
+    s = Session("player", None, client.getsockname(), 15.0,
+                lambda sess, data, addr: got.append((sess, data, addr)),
+                lambda sess, exc: errors.append(exc))
+    s.sock = srv
+    assert not s.poll()  # nothing waiting
+    for d in (b"(dash 50)\0", b"(done)\0"):
+        client.sendto(d, srv.getsockname())
+    deadline = time.monotonic() + 2.0
+    while len(got) < 2 and time.monotonic() < deadline:
+        s.poll()
+    assert [g[1] for g in got] == [b"(dash 50)\0", b"(done)\0"]
+    assert all(g[0] is s and g[2] == client.getsockname() for g in got)
+    client.close()  # the client vanishes: a send to it comes back as ECONNREFUSED
+    srv.send(b"(think)\0")
+    deadline = time.monotonic() + 2.0
+    while not errors and time.monotonic() < deadline:
+        s.poll()
+    assert errors and isinstance(errors[0], ConnectionRefusedError)
+    s.close()
+    assert s.sock is None and not s.poll()
+    srv.close()
+
+
+def _game(start_server, client_factory, busy_us: str) -> tuple[list[str], int]:
+    seen, s = seeded_game(start_server, client_factory, "--busy-wait-us", busy_us, cycles=60)
+    assert s.terminate() == 0
+    summary = [ln for ln in s.lines if "busy wait" in ln]
+    m = re.search(r"(\d+) cycles ended in a busy wait", summary[-1])
+    return seen, int(m.group(1))
+
+
+def test_busy_wait_changes_the_speed_not_the_game(start_server, client_factory):
+    """The same seed and clients give the same game whether the server sleeps between a
+    cycle's (think) and its (done)s or polls for them (a 100 ms budget: these test clients,
+    a Python process answering two players in turn, take about a millisecond)."""
+    slept, n_slept = _game(start_server, client_factory, "0")
+    polled, n_polled = _game(start_server, client_factory, "100000")
+    assert n_slept == 0 and n_polled > 20
+    assert slept == polled
+    assert len(set(slept)) > 40  # noise on: bodies differ from cycle to cycle
