@@ -105,8 +105,7 @@ class Server:
         self.held = roster.HeldInits()
         self.busy = BusyWait(busy_wait_us)
         self._wait_start = 0.0
-        self._spinning = False
-        self._cycle_due = False
+        self._busy_due = False
         self.stopped: asyncio.Event | None = None  # created in start()
         self._monitor_count = 0
 
@@ -727,39 +726,28 @@ class Server:
         if self._timeout is None:
             self._timeout = self.loop.call_at(self._deadline, self._watchdog)
         self._wait_start = perf_counter()
-        if not self._spinning and self.busy.wanted():
-            self._busy_wait()
+        if not self._busy_due and self.busy.wanted():
+            self._busy_due = True  # after this cycle's held datagrams have left
+            self.loop.call_soon(self._busy_wait)
 
     def _busy_wait(self) -> None:
         """Poll the awaited clients' sockets instead of sleeping in the event loop, for at most
-        the busy-wait budget per cycle (server.busywait says when and why).  The cycle their
-        last (done) completes runs here, not from inside the datagram's handler, and the next
-        wait goes on in this loop, so the stack does not grow; datagrams are handled exactly as
-        the loop would hand them over.  Returns to the loop when the budget runs out, the
-        policy says stop, or the server stops."""
-        self._spinning = True
-        busy = self.busy
-        try:
-            while True:
-                end = perf_counter() + busy.budget
-                while self.thinking and not self._cycle_due:
-                    for s in tuple(self.awaiting):
-                        while s.poll() and not self._cycle_due:
-                            pass
-                    if perf_counter() > end:
-                        break
-                if not self._cycle_due:
-                    return
-                self._cycle_due = False
-                busy.cycles += 1
-                self.synch_cycle()
-                if not busy.wanted():
-                    return
-        finally:
-            self._spinning = False
-            if self._cycle_due:  # synch_cycle raised: the cycle still runs, from the loop
-                self._cycle_due = False
-                self.loop.call_soon(self.synch_cycle)
+        the busy-wait budget (server.busywait says when and why).  A loop callback of its own,
+        once per cycle: the (think)s have left, and between two cycles the loop serves
+        everything else (init ports, monitors, an eye-off trainer, signals).  Each pass reads
+        at most one datagram per awaited client and checks the clock, so a flooding client
+        cannot hold it; datagrams are handed on exactly as the loop would.  The cycle that the
+        last (done) completes runs from inside the poll, as it would from the loop's reader."""
+        self._busy_due = False
+        steps = self.steps
+        end = perf_counter() + self.busy.budget
+        while self.thinking and self.steps == steps:
+            for s in tuple(self.awaiting):
+                s.poll()
+            if perf_counter() > end:
+                return
+        if self.steps != steps:
+            self.busy.cycles += 1
 
     def _watchdog(self) -> None:
         """One timer for all cycles: it re-arms itself to the current think deadline instead of
@@ -783,9 +771,6 @@ class Server:
             self.thinking = False
             self.missed_in_row = 0
             self.busy.record(perf_counter() - self._wait_start)
-            if self._spinning:
-                self._cycle_due = True  # _busy_wait runs it
-                return
             self.synch_cycle()
 
     def _missed(self) -> None:

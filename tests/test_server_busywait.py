@@ -12,7 +12,7 @@ import pytest
 from server.busywait import BusyWait
 from server.network import Session
 
-from .test_server_e2e import seeded_game
+from .test_server_e2e import _join, _ok, _trainer, seeded_game
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -94,3 +94,74 @@ def test_busy_wait_changes_the_speed_not_the_game(start_server, client_factory):
     assert n_slept == 0 and n_polled > 20
     assert slept == polled
     assert len(set(slept)) > 40  # noise on: bodies differ from cycle to cycle
+
+
+def _one_player(start_server, client_factory):
+    """A trainer and one raw player in play_on, the server polling with a 100 ms budget."""
+    s = start_server("server::synch_mode=true", "server::coach=true", "--busy-wait-us", "100000")
+    t = client_factory(s.coach_port)
+    _trainer(t)
+    a = client_factory(s.port)
+    _join(a, "A")
+    a.until("(think)")
+    t.send("(change_mode play_on)")
+    time.sleep(0.3)
+    a.send("(done)")
+    _ok(t, "(ok change_mode")
+    return s, t, a
+
+
+def _play(a) -> None:
+    """One cycle of the player: wait for (think), answer after 0.3 ms (the server is polling
+    by then; an answer at once is often read by the event loop itself)."""
+    while a.recv()[0] != "(think)":
+        pass
+    time.sleep(0.0003)
+    a.send("(dash 50)")
+    a.send("(done)")
+
+
+def _busy_cycles(s) -> int:
+    assert s.terminate() == 0
+    m = re.search(r"(\d+) cycles ended in a busy wait", [ln for ln in s.lines if "busy" in ln][-1])
+    return int(m.group(1))
+
+
+def _cycles_until(t, a, prefix: str, limit: int = 200) -> int:
+    """Cycles the player plays (answering at once) until the trainer has a ``prefix`` message."""
+    t.sock.setblocking(False)
+    for n in range(limit):
+        _play(a)
+        try:
+            while not t.recv()[0].startswith(prefix):
+                pass
+            return n
+        except BlockingIOError:
+            continue
+    return limit
+
+
+def test_between_busy_cycles_the_loop_serves_everyone_else(start_server, client_factory):
+    """While the player answers fast the server polls every cycle, yet a trainer whose eye is
+    off (not awaited) gets its (look) answered within a few cycles, not when polling stops."""
+    s, t, a = _one_player(start_server, client_factory)
+    for _ in range(30):
+        _play(a)
+    t.send("(look)")
+    assert _cycles_until(t, a, "(ok look") < 40
+    assert _busy_cycles(s) > 10
+
+
+def test_an_awaited_trainer_gets_its_think_before_the_poll(start_server, client_factory):
+    """A trainer with eye on is awaited like the players; its (think) leaves before the server
+    polls for its (done), so the busy wait still ends cycles (it never did while that (think)
+    was held back until after the poll)."""
+    s, t, a = _one_player(start_server, client_factory)
+    t.send("(eye on)")
+    _ok(t, "(ok eye on")
+    _play(a)  # the cycle that executes (eye on)
+    for _ in range(60):
+        t.until("(think)")
+        t.send("(done)")
+        _play(a)
+    assert _busy_cycles(s) > 20
