@@ -140,6 +140,7 @@ class Server:
 
     def close(self) -> None:
         """Close every socket and the logs (idempotent)."""
+        self.thinking = False  # nothing more to wait for (a queued busy wait returns at once)
         if self._timeout is not None:
             self._timeout.cancel()
             self._timeout = None
@@ -744,6 +745,8 @@ class Server:
         while self.thinking and self.steps == steps:
             for s in tuple(self.awaiting):
                 s.poll()
+                if self.steps != steps:  # its (done) ran the cycle: the rest is the next one's
+                    break
             if perf_counter() > end:
                 return
         if self.steps != steps:

@@ -165,3 +165,25 @@ def test_an_awaited_trainer_gets_its_think_before_the_poll(start_server, client_
         t.send("(done)")
         _play(a)
     assert _busy_cycles(s) > 20
+
+
+def test_a_busy_wait_queued_at_shutdown_returns_at_once():
+    """SIGTERM (or the missed-cycle limit) closes the server while a busy wait is queued: the
+    wait must not spin its budget on closed sockets before the process can end."""
+    from protocol.params import PlayerParam, ServerParam
+    from server.app import Server
+
+    class Silent:
+        def poll(self) -> bool:
+            return False
+
+        def close(self) -> None:
+            pass
+
+    server = Server(ServerParam(synch_mode=True), PlayerParam(), seed=1, busy_wait_us=2e6)
+    server.thinking = True
+    server.awaiting = {Silent()}
+    server.close()
+    t0 = time.perf_counter()
+    server._busy_wait()
+    assert time.perf_counter() - t0 < 0.5  # the budget is 2 s
