@@ -207,9 +207,12 @@ def test_same_seed_runs_are_identical_whatever_the_start_up(tmp_path):
     assert len(ka) >= episodes and len(kb) >= episodes
     assert ka[:episodes] == kb[:episodes]
     ga, gb = (_game_lines(tmp_path / n / "game.rcg") for n in "ab")
-    end = int(ka[episodes - 1].split("\t")[2])  # the last cycle of the compared episodes
-    ga, gb = ([x for x in g if int(x.split(" ", 2)[1]) <= end] for g in (ga, gb))
-    assert len(ga) > end and ga == gb
+    # up to the last cycle of the compared episodes, not including it: the log's closing
+    # (team ...) line carries the time the launcher stopped the server, which is that cycle
+    # when the stop comes at once (a run failed so, once)
+    end = int(ka[episodes - 1].split("\t")[2])
+    ga, gb = ([x for x in g if int(x.split(" ", 2)[1]) < end] for g in (ga, gb))
+    assert len(ga) >= end and ga == gb
 
 
 def _two_players(seed: int = 7):
