@@ -41,7 +41,7 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
                          "counts as missed and goes on (default 1.25, rcssserver's). A missed "
                          "cycle makes the game depend on machine load; a longer wait keeps a "
                          "seeded run reproducible on a busy machine")
-    from .busywait import BUDGET_US
+    from .busywait import BUDGET_US, valid_budget
 
     ap.add_argument("--busy-wait-us", type=float, default=BUDGET_US, metavar="US",
                     help="synchronous mode: poll the clients' sockets for up to US "
@@ -51,7 +51,7 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
     a = ap.parse_args(argv)
     if not valid_think_timeout(a.think_timeout):
         ap.error("--think-timeout must be a positive number of seconds")
-    if not a.busy_wait_us >= 0 or a.busy_wait_us == float("inf"):
+    if not valid_budget(a.busy_wait_us):
         ap.error("--busy-wait-us must be a number of microseconds >= 0")
     return a
 

@@ -12,9 +12,10 @@ Synchronous mode is event-driven: the next step runs the moment the last awaited
 arrives (players, plus the trainer / online coaches whose eye is on), or after 1250 ms; no
 polling sleeps.  While recent cycles' answers came within microseconds, ``python -m server``
 reads the last ones by polling the clients' sockets for up to 200 us instead of sleeping in
-the event loop (server.busywait: the core stays awake and the next step runs sooner).  Datagrams received during a think phase are executed at its end in a fixed order
-(players l1..r11, online coaches, trainer, each in arrival order) so that a run with a fixed
-seed is reproducible to the bit.  In real-time mode commands are executed as they arrive.
+the event loop (server.busywait: the core stays awake and the next step runs sooner).
+Datagrams received during a think phase are executed at its end in a fixed order (players
+l1..r11, online coaches, trainer, each in arrival order) so that a run with a fixed seed is
+reproducible to the bit.  In real-time mode commands are executed as they arrive.
 """
 
 from __future__ import annotations

@@ -13,10 +13,16 @@ never polls.
 
 from __future__ import annotations
 
+import math
 import os
 
 BUDGET_US = 200.0
 """Default longest busy wait per cycle, in microseconds (``python -m server --busy-wait-us``)."""
+
+def valid_budget(us: float) -> bool:
+    """A usable ``--busy-wait-us``: a finite number of microseconds >= 0."""
+    return 0.0 <= us < math.inf
+
 
 _GAIN = 1.0 / 16.0  # weight of the newest cycle in the running mean of waits
 
@@ -29,8 +35,8 @@ class BusyWait:
     fallen under ``budget / 2``, and stops when answers get slow again."""
 
     def __init__(self, budget_us: float = BUDGET_US, cores: int | None = None) -> None:
-        if budget_us < 0:
-            raise ValueError("busy-wait budget must be >= 0 microseconds")
+        if not valid_budget(budget_us):
+            raise ValueError("busy-wait budget must be a finite number of microseconds >= 0")
         cores = cores if cores is not None else (os.cpu_count() or 1)
         self.budget = budget_us * 1e-6 if cores > 1 else 0.0
         self.mean = self.budget

@@ -79,10 +79,7 @@ def test_poll_hands_on_datagrams_in_order_then_reports_errors():
 
 def _game(start_server, client_factory, busy_us: str) -> tuple[list[str], int]:
     seen, s = seeded_game(start_server, client_factory, "--busy-wait-us", busy_us, cycles=60)
-    assert s.terminate() == 0
-    summary = [ln for ln in s.lines if "busy wait" in ln]
-    m = re.search(r"(\d+) cycles ended in a busy wait", summary[-1])
-    return seen, int(m.group(1))
+    return seen, _busy_cycles(s)
 
 
 def test_busy_wait_changes_the_speed_not_the_game(start_server, client_factory):
@@ -122,13 +119,14 @@ def _play(a) -> None:
 
 
 def _busy_cycles(s) -> int:
+    """Stop the server; how many cycles ended in a busy wait (its closing line)."""
     assert s.terminate() == 0
     m = re.search(r"(\d+) cycles ended in a busy wait", [ln for ln in s.lines if "busy" in ln][-1])
     return int(m.group(1))
 
 
 def _cycles_until(t, a, prefix: str, limit: int = 200) -> int:
-    """Cycles the player plays (answering at once) until the trainer has a ``prefix`` message."""
+    """Cycles the player plays (``_play``) until the trainer has a ``prefix`` message."""
     t.sock.setblocking(False)
     for n in range(limit):
         _play(a)
