@@ -748,8 +748,8 @@ class Server:
                 s.poll()
                 if self.steps != steps:  # its (done) ran the cycle: the rest is the next one's
                     break
-            if perf_counter() > end:
-                return
+            if self.steps == steps and perf_counter() > end:
+                return  # (a cycle run from the poll is counted, however long it took)
         if self.steps != steps:
             self.busy.cycles += 1
 

@@ -185,3 +185,24 @@ def test_a_busy_wait_queued_at_shutdown_returns_at_once():
     t0 = time.perf_counter()
     server._busy_wait()
     assert time.perf_counter() - t0 < 0.5  # the budget is 2 s
+
+
+def test_a_cycle_run_from_the_poll_counts_however_long_it_takes():
+    """The cycle that a polled (done) starts runs inside the poll and may outlast the budget
+    (it composes the next cycle's messages): it still ended in a busy wait, and is counted.
+    The count once missed those, reporting about 40 % of the cycles instead of about 85 %."""
+    from protocol.params import PlayerParam, ServerParam
+    from server.app import Server
+
+    server = Server(ServerParam(synch_mode=True), PlayerParam(), seed=1, busy_wait_us=50.0)
+
+    class Answering:
+        def poll(self) -> bool:
+            time.sleep(0.002)  # the cycle its (done) runs: longer than the 50 us budget
+            server.steps += 1
+            return True
+
+    server.thinking = True
+    server.awaiting = {Answering()}
+    server._busy_wait()
+    assert server.busy.cycles == 1
