@@ -49,13 +49,6 @@ def _log_text(data: bytes) -> str:
     return data.split(b"\0", 1)[0].decode("latin-1")
 
 
-def _tick_counts(events: list[str]) -> tuple[int, int]:
-    """(timer ticks, synch-see moments) among a cycle's visual events: what a non-synch and a
-    synch-see player count."""
-    synch = events.count("synch_see")
-    return len(events) - synch, synch
-
-
 def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
@@ -87,6 +80,8 @@ class Server:
         self.player_sessions: list[Session | None] = [None] * 22
         self.active: list[Session] = []
         """The player sessions in index order (l1..r11), rebuilt when one opens or closes."""
+        self.active_players: list = []
+        """The players of ``active``, in the same order."""
         self.monitors: list[Session] = []
         self.trainer: Session | None = None
         self.coaches: list[Session] = []
@@ -429,6 +424,7 @@ class Server:
 
     def _rebuild_active(self) -> None:
         self.active = [s for s in self.player_sessions if s is not None]
+        self.active_players = [s.obj for s in self.active]
 
     # ------------------------------------------------------------------ referee / hear
 
@@ -580,10 +576,10 @@ class Server:
         world = self.world
         synch = ev == "synch_see"
         rng = world.rng_see
-        for s in self.active:
-            p = s.obj
-            if p.enabled and p.synch_see == synch and see_timing.visual_due(p):
-                s.send(see.see_message(world, p, rng))
+        counts = see_timing.sees_due(self.active_players, 0 if synch else 1, 1 if synch else 0)
+        for s, n in zip(self.active, counts):
+            if n:
+                s.send(see.see_message(world, s.obj, rng))
         if synch:
             self.send_see_global()
 
@@ -640,10 +636,8 @@ class Server:
                 self._pipelined(pre)
             else:
                 self._send_bodies_and_hear()
-                ticks = _tick_counts(pre)
-                for s in self.active:
-                    if s.obj.enabled:
-                        self._pre_think_sees(s, ticks)
+                for s, n in zip(self.active, self._see_counts(pre)):
+                    self._pre_think_sees(s, n)
                 self._see_globals(pre)
         except Exception as e:  # keep the cycle going whatever a module raised
             _log(f"server: error in step {self.world.time}: {e!r}")
@@ -662,12 +656,16 @@ class Server:
         pre-think events and (think), then its datagrams leave at once, so that it thinks
         while the server composes the next players' sees (the second core is not left idle
         while the server works)."""
-        ticks = _tick_counts(pre)
-        for s in self.active:
+        try:
+            counts = self._see_counts(pre)
+        except Exception as e:
+            _log(f"server: error counting the sees of step {self.world.time}: {e!r}")
+            counts = [0] * len(self.active)
+        for s, n in zip(self.active, counts):
             if s.obj.enabled:
                 try:
                     self._send_body(s)
-                    self._pre_think_sees(s, ticks)
+                    self._pre_think_sees(s, n)
                 except Exception as e:  # its (think) still goes: one per cycle, whatever failed
                     _log(f"server: error composing the cycle of {s.kind} {s.addr}: {e!r}")
                 s.send(THINK)
@@ -681,14 +679,22 @@ class Server:
         for s in self._thinking_coaches():
             s.send(THINK)
 
-    def _pre_think_sees(self, s: Session, ticks: tuple[int, int]) -> None:
-        """A player's sees of this cycle's visual events before the think (all of the same
-        state: only their noise differs).  Both synchronous paths draw the see noise client by
-        client in index order, so that which path a cycle takes (a monitor makes every 32nd
-        cycle take the other) cannot change the game."""
-        p = s.obj
-        for _ in range(see_timing.ticks_due(p, ticks[1] if p.synch_see else ticks[0])):
-            s.send(see.see_message(self.world, p, self.world.rng_see))
+    def _see_counts(self, events: list[str]) -> list[int]:
+        """How many sees each active player gets from this cycle's visual events before the
+        think (``see_timing.sees_due``: their counters move on), in ``active`` order."""
+        synch = events.count("synch_see")
+        return see_timing.sees_due(self.active_players, len(events) - synch, synch)
+
+    def _pre_think_sees(self, s: Session, n: int) -> None:
+        """A player's ``n`` sees of this cycle's visual events before the think (all of the
+        same state: only their noise differs).  Both synchronous paths draw the see noise
+        client by client in index order, so that which path a cycle takes (a monitor makes
+        every 32nd cycle take the other) cannot change the game."""
+        if n:
+            p = s.obj
+            world = self.world
+            for _ in range(n):
+                s.send(see.see_message(world, p, world.rng_see))
 
     def _see_globals(self, events: list[str]) -> None:
         for ev in events:
@@ -702,22 +708,28 @@ class Server:
             s.send(THINK)
         self._await_thinkers()
 
-    def _thinkers(self) -> set[Session]:
-        """Who gets (think) and must answer (done): enabled players and coaches with eye on."""
-        awaiting = {s for s in self.active if s.obj.enabled}
-        awaiting.update(self._thinking_coaches())
+    def _thinkers(self, done: set[Session] | frozenset = frozenset()) -> set[Session]:
+        """Who gets (think) and must answer (done): enabled players and coaches with eye on;
+        those in ``done`` left out."""
+        awaiting = {s for s in self.active if s.obj.enabled and s not in done}
+        for s in self._thinking_coaches():
+            if s not in done:
+                awaiting.add(s)
         return awaiting
 
     def _thinking_coaches(self) -> list[Session]:
         """The trainer and online coaches with eye on: they get see_global, and in synchronous
         mode (think), and are waited for."""
+        if not self.coaches:  # the usual case, a few times a cycle: no list built to filter
+            t = self.trainer
+            return [t] if t is not None and t.obj.eye else []
         return [s for s in self._coach_sessions() if s.obj.eye]
 
     def _await_thinkers(self) -> None:
         """(think) has gone out: wait for every (done), with the missed-cycle timeout."""
         if self.stopped is not None and self.stopped.is_set():
             return
-        self.awaiting = self._thinkers() - self.done
+        self.awaiting = self._thinkers(self.done)
         self.thinking = True
         if not self.awaiting:
             # Nobody to wait for: go on, but at most 100 cycles/s so that an empty server does

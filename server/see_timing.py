@@ -12,8 +12,10 @@ How the core uses this module:
 * Visual ticks.  rcssserver keeps one counter per player and runs ``visual_due`` on it:
   non-synch players on every visual tick of the timer (every ``send_step / 4`` = 37.5 ms of
   server time, on a 10 ms poll), synch-see players once per cycle right after sense_body
-  (``synch_see_offset`` ms after the step).  ``visual_due`` says whether this tick sends a see.
-  The counter (``Player.see_count``) starts at 0 when the client connects.
+  (``synch_see_offset`` ms after the step).  ``visual_due`` says whether this tick sends a see;
+  ``ticks_due`` runs several ticks at once, and ``sees_due`` does that for all the players of a
+  cycle in one call (the synchronous server's hot path).  The counter (``Player.see_count``)
+  starts at 0 when the client connects.
 * ``cycle_schedule(sp)`` replays rcssserver's timer loop (10 ms poll, counters reset every
   ``lcm_step``) and returns, for each cycle of one lcm period, the events that follow the step in
   order, as ``(ms after the step, event)`` with events ``"tick"`` (non-synch visual tick),
@@ -32,7 +34,7 @@ How the core uses this module:
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Sequence
 
 from server.see_math import DEG2RAD, RAD2DEG
 
@@ -56,12 +58,17 @@ def view_angle(sp: Any, p: Any) -> float:
     return sp.visible_angle * DEG2RAD * factor
 
 
+_TIMER_INTERVAL = {(width, quality): n // 2 if quality == "low" else n
+                   for width, (_f, n) in _TIMER_MODE.items() for quality in QUALITIES}
+"""(width, quality) -> visual ticks between two sees of a timer-mode player: low quality
+halves the interval."""
+
+
 def see_interval(p: Any) -> int:
     """Visual ticks (timer mode) or cycles (synch see) between two sees."""
     if p.synch_see:
         return _SYNCH_MODE[p.view_width][1]
-    n = _TIMER_MODE[p.view_width][1]
-    return n // 2 if p.view_quality == "low" else n
+    return _TIMER_INTERVAL[p.view_width, p.view_quality]
 
 
 def change_view(sp: Any, p: Any, width: str, quality: str | None = None) -> bool:
@@ -100,13 +107,32 @@ def visual_due(p: Any) -> bool:
 def ticks_due(p: Any, n: int) -> int:
     """``n`` visual ticks for ``p`` at once: how many sees they bring, the counter left as
     ``n`` calls of ``visual_due`` leave it (a counter at or above the interval, after a
-    narrower view, sees at its next tick)."""
-    if n <= 0:
-        return 0
-    interval = see_interval(p)
-    c = min(p.see_count, interval - 1) + n
-    p.see_count = c % interval
-    return c // interval
+    narrower view, sees at its next tick).  A player off the pitch gets none."""
+    return sees_due((p,), n, n)[0]
+
+
+def sees_due(players: Sequence[Any], ticks: int, synch_ticks: int) -> list[int]:
+    """``ticks_due`` for each player of a cycle at once (one call a cycle, not two a player):
+    ``ticks`` visual ticks for the timer's players, ``synch_ticks`` for the synch-see ones;
+    0 for a player off the pitch, whose counter stays as it is."""
+    out = []
+    for p in players:
+        if p.synch_see:
+            n = synch_ticks
+            interval = _SYNCH_MODE[p.view_width][1]
+        else:
+            n = ticks
+            interval = _TIMER_INTERVAL[p.view_width, p.view_quality]
+        if n <= 0 or not p.enabled:
+            out.append(0)
+            continue
+        c = p.see_count
+        if c > interval - 1:
+            c = interval - 1
+        c += n
+        p.see_count = c % interval
+        out.append(c // interval)
+    return out
 
 
 def _timer_events(sp: Any, periods: int) -> list[tuple[float, str]]:

@@ -11,7 +11,7 @@ from protocol.params import PlayerParam, PlayerType, ServerParam
 from server.see import see_message
 from server.see_math import noisy_dist, quantize, rint
 from server.see_timing import (change_view, cycle_schedule, first_schedule, see_interval,
-                               synch_see_on, ticks_due, view_angle, visual_due)
+                               sees_due, synch_see_on, ticks_due, view_angle, visual_due)
 from server.world import World
 from tests.test_senses_see_conformance import DROP, KEEP, split_objects
 
@@ -195,6 +195,7 @@ def test_ticks_at_once_are_ticks_one_by_one():
     rng = random.Random(5)
     w, a = world()
     b = w.players[1]
+    b.enabled = True
     for _ in range(2000):
         width = rng.choice(("narrow", "normal", "wide"))
         quality = rng.choice(("high", "low"))
@@ -206,6 +207,38 @@ def test_ticks_at_once_are_ticks_one_by_one():
         one_by_one = sum(visual_due(a) for _ in range(n))
         assert ticks_due(b, n) == one_by_one and b.see_count == a.see_count, (width, quality, start, n)
 
+
+
+def test_a_cycles_sees_for_all_players_at_once():
+    """sees_due gives each player the sees of its own kind of visual event this cycle (timer
+    ticks or synch-see moments) by the counter rule, and nothing to a player off the pitch,
+    whose counter waits."""
+    rng = random.Random(8)
+    w, _me = world()
+    group = w.players[:6]
+    twins = w.players[11:17]
+    for _ in range(500):
+        ticks, synch = rng.randrange(0, 4), rng.randrange(0, 2)
+        for p, q in zip(group, twins):
+            p.enabled = q.enabled = rng.random() < 0.8
+            p.synch_see = q.synch_see = rng.random() < 0.3
+            p.view_width = q.view_width = rng.choice(("narrow", "normal", "wide"))
+            p.view_quality = q.view_quality = "high" if p.synch_see else rng.choice(("high", "low"))
+            p.see_count = q.see_count = rng.randrange(0, 9)
+        got = sees_due(group, ticks, synch)
+        want = []
+        for q in twins:  # the counter rule by hand: a counter above the interval sees next
+            n = synch if q.synch_see else ticks
+            if not q.enabled or n == 0:
+                want.append(0)
+                continue
+            interval = see_interval(q)
+            c = min(q.see_count, interval - 1) + n
+            q.see_count = c % interval
+            want.append(c // interval)
+        assert got == want
+        assert [p.see_count for p in group] == [q.see_count for q in twins]
+        assert all(n == 0 for p, n in zip(group, got) if not p.enabled)
 
 def test_view_widths_qualities_intervals_and_cones():
     w, me = world()
