@@ -44,8 +44,10 @@ def _hook(world: World, name: str, *args) -> None:
 
 def _dash_args(sp, power: float, direction: float) -> tuple[float, float]:
     """One leg's dash power and direction, clamped and rounded to ``dash_angle_step``."""
-    power = _clamp(power, sp.min_dash_power, sp.max_dash_power)
-    direction = _clamp(direction, sp.min_dash_angle, sp.max_dash_angle)
+    lo, hi = sp.min_dash_power, sp.max_dash_power  # _clamp, spelt out: every dash of a game
+    power = lo if power < lo else hi if power > hi else power
+    lo, hi = sp.min_dash_angle, sp.max_dash_angle
+    direction = lo if direction < lo else hi if direction > hi else direction
     step = sp.dash_angle_step
     if step >= 1e-10:
         direction = step * round(direction / step)
