@@ -395,7 +395,19 @@ def _ball(o: _Observer, ball: Any, out: list[str], rng: Any) -> None:
     dx = ball.x - o.x
     dy = ball.y - o.y
     d = _sqrt(dx * dx + dy * dy)
-    ang = _rel_dir(o, dx, dy)
+    if o.wrap:
+        ang = _rel_dir(o, dx, dy)
+    else:  # _rel_dir without the fmod branches, which cannot trigger here (as in _flags)
+        ang = _atan2(dy, dx) - o.body if (dx != 0.0 or dy != 0.0) else 0.0 - o.body
+        if ang < -PI:
+            ang += TWO_PI
+        elif ang > PI:
+            ang -= TWO_PI
+        ang -= o.head
+        if ang < -PI:
+            ang += TWO_PI
+        elif ang > PI:
+            ang -= TWO_PI
     seen = -o.half < ang < o.half and d < o.ball_max
     if not seen and d > o.vis_dist:
         return
@@ -548,6 +560,7 @@ _LINE_GEOM = tuple((i, ln.axis, ln.value) for i, ln in enumerate(LINES))
 
 def _lines(o: _Observer, out: list[str]) -> None:
     px, py = o.x, o.y
+    body, head = o.body, o.head
     max_lines = 1 if (abs(px) < _HALF_LEN and abs(py) < _HALF_WID) else 2
     count = 0
     for i, axis, val in _LINE_GEOM:
@@ -556,7 +569,13 @@ def _lines(o: _Observer, out: list[str]) -> None:
         else:
             normal = (_HALF_PI if py < val else -_HALF_PI) if val < 0 else (
                 -_HALF_PI if py > val else _HALF_PI)
-        sight = normalize_angle(normal - o.body - o.head)
+        sight = normal - body - head  # normalize_angle, inlined (four times a see)
+        if sight > TWO_PI or sight < -TWO_PI:
+            sight = _fmod(sight, TWO_PI)
+        if sight < -PI:
+            sight += TWO_PI
+        if sight > PI:
+            sight -= TWO_PI
         if sight >= _HALF_PI or sight <= -_HALF_PI:
             continue
         if axis == "x":
