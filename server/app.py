@@ -720,10 +720,11 @@ class Server:
     def _thinking_coaches(self) -> list[Session]:
         """The trainer and online coaches with eye on: they get see_global, and in synchronous
         mode (think), and are waited for."""
-        if not self.coaches:  # the usual case, a few times a cycle: no list built to filter
-            t = self.trainer
-            return [t] if t is not None and t.obj.eye else []
-        return [s for s in self._coach_sessions() if s.obj.eye]
+        eyes = [s for s in self.coaches if s.obj.eye]  # in _coach_sessions' order
+        t = self.trainer
+        if t is not None and t.obj.eye:
+            eyes.append(t)
+        return eyes
 
     def _await_thinkers(self) -> None:
         """(think) has gone out: wait for every (done), with the missed-cycle timeout."""

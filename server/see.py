@@ -395,19 +395,7 @@ def _ball(o: _Observer, ball: Any, out: list[str], rng: Any) -> None:
     dx = ball.x - o.x
     dy = ball.y - o.y
     d = _sqrt(dx * dx + dy * dy)
-    if o.wrap:
-        ang = _rel_dir(o, dx, dy)
-    else:  # _rel_dir without the fmod branches, which cannot trigger here (as in _flags)
-        ang = _atan2(dy, dx) - o.body if (dx != 0.0 or dy != 0.0) else 0.0 - o.body
-        if ang < -PI:
-            ang += TWO_PI
-        elif ang > PI:
-            ang -= TWO_PI
-        ang -= o.head
-        if ang < -PI:
-            ang += TWO_PI
-        elif ang > PI:
-            ang -= TWO_PI
+    ang = _rel_dir(o, dx, dy)
     seen = -o.half < ang < o.half and d < o.ball_max
     if not seen and d > o.vis_dist:
         return
@@ -569,13 +557,7 @@ def _lines(o: _Observer, out: list[str]) -> None:
         else:
             normal = (_HALF_PI if py < val else -_HALF_PI) if val < 0 else (
                 -_HALF_PI if py > val else _HALF_PI)
-        sight = normal - body - head  # normalize_angle, inlined (four times a see)
-        if sight > TWO_PI or sight < -TWO_PI:
-            sight = _fmod(sight, TWO_PI)
-        if sight < -PI:
-            sight += TWO_PI
-        if sight > PI:
-            sight -= TWO_PI
+        sight = normalize_angle(normal - body - head)
         if sight >= _HALF_PI or sight <= -_HALF_PI:
             continue
         if axis == "x":

@@ -58,17 +58,17 @@ def view_angle(sp: Any, p: Any) -> float:
     return sp.visible_angle * DEG2RAD * factor
 
 
-_TIMER_INTERVAL = {(width, quality): n // 2 if quality == "low" else n
-                   for width, (_f, n) in _TIMER_MODE.items() for quality in QUALITIES}
-"""(width, quality) -> visual ticks between two sees of a timer-mode player: low quality
-halves the interval."""
+_INTERVAL = {(synch, width, quality): (_SYNCH_MODE[width][1] if synch
+                                       else n // 2 if quality == "low" else n)
+             for synch in (False, True) for width, (_f, n) in _TIMER_MODE.items()
+             for quality in QUALITIES}
+"""(synch_see, width, quality) -> visual ticks (timer mode) or cycles (synch see) between two
+sees: low quality halves a timer-mode interval."""
 
 
 def see_interval(p: Any) -> int:
     """Visual ticks (timer mode) or cycles (synch see) between two sees."""
-    if p.synch_see:
-        return _SYNCH_MODE[p.view_width][1]
-    return _TIMER_INTERVAL[p.view_width, p.view_quality]
+    return _INTERVAL[p.synch_see, p.view_width, p.view_quality]
 
 
 def change_view(sp: Any, p: Any, width: str, quality: str | None = None) -> bool:
@@ -117,15 +117,12 @@ def sees_due(players: Sequence[Any], ticks: int, synch_ticks: int) -> list[int]:
     0 for a player off the pitch, whose counter stays as it is."""
     out = []
     for p in players:
-        if p.synch_see:
-            n = synch_ticks
-            interval = _SYNCH_MODE[p.view_width][1]
-        else:
-            n = ticks
-            interval = _TIMER_INTERVAL[p.view_width, p.view_quality]
+        synch = p.synch_see
+        n = synch_ticks if synch else ticks
         if n <= 0 or not p.enabled:
             out.append(0)
             continue
+        interval = _INTERVAL[synch, p.view_width, p.view_quality]
         c = p.see_count
         if c > interval - 1:
             c = interval - 1

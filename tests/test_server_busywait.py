@@ -12,7 +12,7 @@ import pytest
 from server.busywait import BusyWait
 from server.network import Session
 
-from .test_server_e2e import _join, _ok, _trainer, seeded_game
+from .test_server_e2e import _ok, seeded_game, synch_game
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -95,11 +95,7 @@ def test_busy_wait_changes_the_speed_not_the_game(start_server, client_factory):
 
 def _one_player(start_server, client_factory):
     """A trainer and one raw player in play_on, the server polling with a 100 ms budget."""
-    s = start_server("server::synch_mode=true", "server::coach=true", "--busy-wait-us", "100000")
-    t = client_factory(s.coach_port)
-    _trainer(t)
-    a = client_factory(s.port)
-    _join(a, "A")
+    s, t, (a,) = synch_game(start_server, client_factory, ("A",), "--busy-wait-us", "100000")
     a.until("(think)")
     t.send("(change_mode play_on)")
     time.sleep(0.3)

@@ -42,6 +42,18 @@ def _trainer(c) -> None:
     c.until("(player_type (id 17)")
 
 
+def synch_game(start_server, client_factory, teams: tuple[str, ...], *args: str, **client_kw):
+    """A synchronous server (``args`` added to its command line) with a trainer and one raw
+    player per entry of ``teams``, joined in that order: (server, trainer, players)."""
+    s = start_server("server::synch_mode=true", "server::coach=true", *args)
+    t = client_factory(s.coach_port)
+    _trainer(t)
+    players = [client_factory(s.port, **client_kw) for _ in teams]
+    for c, team in zip(players, teams):
+        _join(c, team)
+    return s, t, players
+
+
 def test_init_params_and_private_port(start_server, client_factory):
     s = start_server("server::synch_mode=true")
     c = client_factory(s.port)
@@ -73,11 +85,7 @@ def _ok(t, prefix: str) -> None:
 
 
 def test_dash_turn_kick_through_sense_body(start_server, client_factory):
-    s = start_server("server::synch_mode=true", "server::coach=true", *NOISE_OFF)
-    t = client_factory(s.coach_port)
-    _trainer(t)
-    p = client_factory(s.port)
-    _join(p, "Keepers")
+    s, t, (p,) = synch_game(start_server, client_factory, ("Keepers",), *NOISE_OFF)
     _think(p)
     t.send("(move (player Keepers 1) -10 0 0)")
     t.send("(move (ball) -9.5 0)")
@@ -99,13 +107,7 @@ def test_dash_turn_kick_through_sense_body(start_server, client_factory):
 
 
 def test_synchronous_steps_wait_for_every_done(start_server, client_factory):
-    s = start_server("server::synch_mode=true", "server::coach=true")
-    t = client_factory(s.coach_port)
-    _trainer(t)
-    a = client_factory(s.port)
-    b = client_factory(s.port)
-    _join(a, "A")
-    _join(b, "A")
+    s, t, (a, b) = synch_game(start_server, client_factory, ("A", "A"))
     t.send("(change_mode play_on)")
     t.send("(eye off)")
     start = time.monotonic()
@@ -131,13 +133,8 @@ def test_think_timeout_sets_the_wait_for_the_dones(start_server, client_factory)
     have missed the cycle and gone on without it); with 0.3 s a silent player holds a cycle
     for about 0.3 s only."""
     for timeout, late in (("3", 1.6), ("0.3", None)):
-        s = start_server("server::synch_mode=true", "server::coach=true",
-                         "--think-timeout", timeout)
-        t = client_factory(s.coach_port)
-        _trainer(t)
-        a, b = client_factory(s.port, timeout=5.0), client_factory(s.port, timeout=5.0)
-        _join(a, "A")
-        _join(b, "A")
+        s, t, (a, b) = synch_game(start_server, client_factory, ("A", "A"),
+                                  "--think-timeout", timeout, timeout=5.0)
         t.send("(change_mode play_on)")
         t.send("(eye off)")
         for _ in range(5):
@@ -275,13 +272,7 @@ def test_bad_input_answers(start_server, client_factory):
 def seeded_game(start_server, client_factory, *args: str, cycles: int = 25):
     """Two raw players and a trainer, seed 42, from play_on: ``cycles`` cycles of scripted
     commands; returns (the sense_bodies they saw, the running server)."""
-    s = start_server("server::synch_mode=true", "server::coach=true", "--seed", "42", *args)
-    t = client_factory(s.coach_port)
-    _trainer(t)
-    a = client_factory(s.port)
-    b = client_factory(s.port)
-    _join(a, "A")
-    _join(b, "B")
+    s, t, (a, b) = synch_game(start_server, client_factory, ("A", "B"), "--seed", "42", *args)
     a.until("(think)")
     a.send("(done)")
     b.until("(think)")  # both now wait in the same think phase
@@ -340,12 +331,7 @@ def test_synchronous_cycle_order_per_client(start_server, client_factory):
     last (think), its sense_body, the sees of the ticks before this (think) (two sees in three
     cycles at normal view), then (think), and that sense_body already shows the command
     answered to the previous (think); the trainer gets its see_global, then (think)."""
-    s = start_server("server::synch_mode=true", "server::coach=true", *NOISE_OFF)
-    t = client_factory(s.coach_port)
-    _trainer(t)
-    players = [client_factory(s.port) for _ in range(3)]
-    for i, c in enumerate(players):
-        _join(c, "A" if i < 2 else "B")
+    s, t, players = synch_game(start_server, client_factory, ("A", "A", "B"), *NOISE_OFF)
     t.send("(change_mode play_on)")
     t.send("(eye on)")
     sees = {id(c): 0 for c in players}
