@@ -13,11 +13,14 @@
    policy (server.busywait), so that what the server gains by polling is not mistaken for
    less work of its own: polling helps a bare loop far more than it helps the server.
 
-Server and floors are measured in alternating rounds (the machine is shared, so load drifts);
-prints the medians of cycles/s, the ratios (target >= 50% of the floor), the CPU per cycle, the
+Server and floors are measured in alternating rounds (the machine is shared, so load drifts
+by 10-20 % within a minute): each server round is paired with the floor round that follows it,
+and the ratio reported is the median of the rounds' ratios, which that drift moves far less than
+a ratio of medians.  Prints the medians of cycles/s, the ratios (target >= 50% of the floor),
+the CPU per cycle, the
 server's peak RSS, and the CPU per cycle of the server's Python work alone (the same game
 stepped in this process without sockets).
-Run: ``.venv/bin/python bench/bench_server.py [--seconds S] [--rounds N]`` (< 60 s by default).
+Run: ``.venv/bin/python bench/bench_server.py [--seconds S] [--rounds N]`` (~70 s by default).
 """
 
 from __future__ import annotations
@@ -55,61 +58,100 @@ def _free_port() -> int:
 # ------------------------------------------------------------------ the client process
 
 
+class Players:
+    """5 raw UDP players joined to one target (the server or a floor); while driven, each
+    answers every (think) with (dash 50) and (done).  Players left undriven read nothing, so
+    their target's game waits for their (done)s: one client process can take several targets
+    in turn."""
+
+    def __init__(self, port: int) -> None:
+        self.sel = selectors.DefaultSelector()
+        self.socks: list[socket.socket] = []
+        for i in range(N_PLAYERS):
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            s.bind((HOST, 0))
+            s.setblocking(False)
+            team = "keepers" if i < 3 else "takers"
+            s.sendto(b"(init %s (version 15))\0" % team.encode(), (HOST, port))
+            self.sel.register(s, selectors.EVENT_READ, i)
+            self.socks.append(s)
+        self.peers: list = [None] * N_PLAYERS
+        self.sizes: list[list[int]] = [[] for _ in range(N_PLAYERS)]
+        self.patterns: list[list[list[int]]] = [[] for _ in range(N_PLAYERS)]
+        """Per player, per cycle: the sizes of its datagrams, the (think) last (while
+        ``recording``, at most 300 cycles)."""
+        self.recording = False
+        self.thinks = 0
+
+    def drive(self, seconds: float) -> tuple[int, float]:
+        """Play for ``seconds``: (cycles played, seconds elapsed).  A target that is gone
+        only makes it wait out the time."""
+        cmd = b"(dash 50)\0"
+        done = b"(done)\0"
+        clock = time.monotonic
+        t0 = clock()
+        end = t0 + seconds
+        n0 = self.thinks
+        peers, sizes, patterns = self.peers, self.sizes, self.patterns
+        while True:
+            left = end - clock()
+            if left <= 0.0:
+                break
+            for key, _ev in self.sel.select(timeout=left):
+                s = key.fileobj
+                i = key.data
+                while True:
+                    try:
+                        data, addr = s.recvfrom(65536)
+                    except BlockingIOError:
+                        break
+                    if peers[i] is None:
+                        peers[i] = addr
+                    if data.startswith(b"(think)"):
+                        s.sendto(cmd, peers[i])
+                        s.sendto(done, peers[i])
+                        if i == 0:
+                            self.thinks += 1
+                        if self.recording and len(patterns[i]) < 300:
+                            patterns[i].append(sizes[i] + [len(data)])
+                        sizes[i] = []
+                    else:
+                        sizes[i].append(len(data))
+        return self.thinks - n0, clock() - t0
+
+    def close(self) -> None:
+        for s in self.socks:
+            s.close()
+
+
 def run_clients(port: int, seconds: float, warmup: float) -> dict:
-    """5 players: join, then answer each (think) with (dash 50) and (done)."""
-    sel = selectors.DefaultSelector()
-    socks = []
-    for i in range(N_PLAYERS):
-        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        s.bind((HOST, 0))
-        s.setblocking(False)
-        team = "keepers" if i < 3 else "takers"
-        s.sendto(b"(init %s (version 15))\0" % team.encode(), (HOST, port))
-        sel.register(s, selectors.EVENT_READ, i)
-        socks.append(s)
-    peers: list = [None] * N_PLAYERS
-    sizes: list[list[int]] = [[] for _ in range(N_PLAYERS)]
-    patterns: list[list[list[int]]] = [[] for _ in range(N_PLAYERS)]
-    thinks = 0
-    t_start = time.monotonic()
-    t_measure = None
-    measured = 0
-    cmd = b"(dash 50)\0"
-    done = b"(done)\0"
-    while True:
-        now = time.monotonic()
-        if t_measure is None and now - t_start > warmup:
-            t_measure = now
-            measured = thinks
-        if t_measure is not None and now - t_measure > seconds:
-            break
-        if now - t_start > warmup + seconds + 30:
-            break
-        for key, _ev in sel.select(timeout=1.0):
-            s = key.fileobj
-            i = key.data
-            while True:
-                try:
-                    data, addr = s.recvfrom(65536)
-                except BlockingIOError:
-                    break
-                if peers[i] is None:
-                    peers[i] = addr
-                if data.startswith(b"(think)"):
-                    s.sendto(cmd, peers[i])
-                    s.sendto(done, peers[i])
-                    if i == 0:
-                        thinks += 1
-                    if t_measure is not None and len(patterns[i]) < 300:
-                        patterns[i].append(sizes[i] + [len(data)])
-                    sizes[i] = []
-                else:
-                    sizes[i].append(len(data))
-    elapsed = time.monotonic() - (t_measure or t_start)
-    for s in socks:
-        s.close()
-    return {"cycles": thinks - measured, "seconds": elapsed, "patterns": patterns,
-            "total_cycles": thinks}
+    """One target for ``warmup`` + ``seconds``; the datagram sizes of the measured part."""
+    players = Players(port)
+    players.drive(warmup)
+    players.recording = True
+    cycles, elapsed = players.drive(seconds)
+    players.close()
+    return {"cycles": cycles, "seconds": elapsed, "patterns": players.patterns,
+            "total_cycles": players.thinks}
+
+
+def run_interleaved(ports: list[int], slices: int, seconds: float, settle: float) -> dict:
+    """Several targets in turn, ``slices`` times each: ``settle`` seconds unmeasured (the
+    target's caches and busy-wait policy recover from its pause), then ``seconds`` measured.
+    Slices of a second put every target under the same machine load: the load drifts by
+    10-20 % within seconds, which separate rounds of a few seconds each do not cancel."""
+    groups = [Players(port) for port in ports]
+    for g in groups:
+        g.drive(1.0)  # join and warm up
+    rates: list[list[float]] = [[] for _ in ports]
+    for _ in range(slices):
+        for g, rate in zip(groups, rates):
+            g.drive(settle)
+            cycles, elapsed = g.drive(seconds)
+            rate.append(cycles / elapsed)
+    for g in groups:
+        g.close()
+    return {"rates": rates, "total_cycles": [g.thinks for g in groups]}
 
 
 # ------------------------------------------------------------------ the floor
@@ -244,9 +286,9 @@ def _rss_kb(pid: int) -> int:
     return -1
 
 
-def _clients(port: int, seconds: float, warmup: float) -> dict:
-    out = subprocess.run([sys.executable, __file__, "--client", str(port), str(seconds),
-                          str(warmup)], capture_output=True, text=True, timeout=seconds + warmup + 60)
+def _client_process(*args: str, timeout: float) -> dict:
+    out = subprocess.run([sys.executable, __file__, *args], capture_output=True, text=True,
+                         timeout=timeout)
     return json.loads(out.stdout)
 
 
@@ -256,102 +298,116 @@ def _kill(proc: subprocess.Popen) -> None:
     proc.wait()
 
 
-def _server_round(env: dict, seconds: float) -> tuple[dict, int]:
+def _start_server(env: dict, think_timeout: float) -> tuple[subprocess.Popen, int]:
     port, cport, oport = _free_port(), _free_port(), _free_port()
     server = subprocess.Popen(
         [sys.executable, "-m", "server", f"server::port={port}", f"server::coach_port={cport}",
          f"server::olcoach_port={oport}", "server::synch_mode=true", "server::keepaway=true",
          "server::keepaway_start=0", "server::keepaway_logging=false",
          "server::game_logging=false", "server::text_logging=false", "server::half_time=-1",
-         "server::use_offside=false", "--seed", "1"],
+         "server::use_offside=false", "--seed", "1", "--think-timeout", f"{think_timeout:g}"],
         cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
         start_new_session=True)
+    for line in server.stdout:
+        if b"ready" in line:
+            break
+    return server, port
+
+
+def _stop_server(server: subprocess.Popen) -> float:
+    """Stop it; the share of its cycles that ended in a busy wait (from its closing line)."""
+    os.killpg(server.pid, signal.SIGTERM)
+    out = server.communicate(timeout=10)[0].decode("latin-1")
+    m = re.search(r"stopped after (\d+) steps; (\d+) cycles ended in a busy wait", out)
+    return int(m.group(2)) / max(1, int(m.group(1))) if m else float("nan")
+
+
+def _start_floor(env: dict, pfile: Path, busy_us: float) -> tuple[subprocess.Popen, int]:
+    port = _free_port()
+    floor = subprocess.Popen([sys.executable, __file__, "--floor", str(port), str(pfile),
+                              str(busy_us)],
+                             env=env, stdout=subprocess.PIPE, start_new_session=True)
+    floor.stdout.readline()  # "ready": bound (a client's init sent earlier would be lost)
+    return floor, port
+
+
+def _record_sizes(env: dict, seconds: float) -> list:
+    """A short server game: the sizes of the datagrams each player gets, cycle by cycle."""
+    server, port = _start_server(env, 1.25)
     try:
-        for line in server.stdout:
-            if b"ready" in line:
-                break
-        cpu0 = _cpu_s(server.pid)
-        res = _clients(port, seconds, 1.5)
-        res["cpu_per_cycle"] = (_cpu_s(server.pid) - cpu0) / max(1, res["total_cycles"])
-        rss = _rss_kb(server.pid)
-        os.killpg(server.pid, signal.SIGTERM)  # it prints how many cycles ended in a busy wait
-        out = server.communicate(timeout=10)[0].decode("latin-1")
-        m = re.search(r"stopped after (\d+) steps; (\d+) cycles ended in a busy wait", out)
-        res["busy_share"] = int(m.group(2)) / max(1, int(m.group(1))) if m else float("nan")
-        return res, rss
+        res = _client_process("--client", str(port), str(seconds), "1.0", timeout=seconds + 60)
+        return res["patterns"]
     finally:
         _kill(server)
 
 
-def _floor_round(env: dict, seconds: float, pfile: Path, busy_us: float) -> dict:
-    fport = _free_port()
-    floor = subprocess.Popen([sys.executable, __file__, "--floor", str(fport), str(pfile),
-                              str(busy_us)],
-                             env=env, stdout=subprocess.PIPE, start_new_session=True)
-    try:
-        floor.stdout.readline()  # "ready": bound (a client's init sent earlier would be lost)
-        cpu0 = _cpu_s(floor.pid)
-        res = _clients(fport, seconds, 1.0)
-        res["cpu_per_cycle"] = (_cpu_s(floor.pid) - cpu0) / max(1, res["total_cycles"])
-        return res
-    finally:
-        _kill(floor)
+def _fmt(xs: list[float], spec: str = ".0f") -> str:
+    return ", ".join(format(x, spec) for x in xs)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--seconds", type=float, default=4.0, help="measurement per round")
-    ap.add_argument("--rounds", type=int, default=3, help="alternating server/floor rounds")
+    ap.add_argument("--seconds", type=float, default=1.0, help="measured time of each slice")
+    ap.add_argument("--slices", type=int, default=10, help="slices of each target, in turn")
     ap.add_argument("--client", nargs=3)
+    ap.add_argument("--interleave", nargs="+")
     ap.add_argument("--floor", nargs=3)
     a = ap.parse_args()
     if a.client:
         print(json.dumps(run_clients(int(a.client[0]), float(a.client[1]), float(a.client[2]))))
+        return
+    if a.interleave:
+        slices, seconds, settle, *ports = a.interleave
+        print(json.dumps(run_interleaved([int(p) for p in ports], int(slices), float(seconds),
+                                         float(settle))))
         return
     if a.floor:
         run_floor(int(a.floor[0]), a.floor[1], float(a.floor[2]))
         return
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     pfile = Path(f"/tmp/bench_server_patterns_{os.getpid()}.json")
-    srv, srv_cpu, busy, rss = [], [], [], 0
-    floors: dict[float, tuple[list[float], list[float]]] = {0.0: ([], []), BUDGET_US: ([], [])}
-    sizes: list[int] = []
+    settle = 0.2
+    procs: list[subprocess.Popen] = []
     try:
-        for k in range(a.rounds):
-            res, r = _server_round(env, a.seconds)
-            rss = max(rss, r)
-            srv.append(res["cycles"] / res["seconds"])
-            srv_cpu.append(res["cpu_per_cycle"])
-            busy.append(res["busy_share"])
-            if k == 0:
-                pfile.write_text(json.dumps(res["patterns"]))
-                sizes = [sum(c[:-1]) for p in res["patterns"] for c in p]
-            for budget, (rates, cpus) in floors.items():
-                fres = _floor_round(env, a.seconds, pfile, budget)
-                rates.append(fres["cycles"] / fres["seconds"])
-                cpus.append(fres["cpu_per_cycle"])
+        patterns = _record_sizes(env, 2.0)
+        pfile.write_text(json.dumps(patterns))
+        sizes = [sum(c[:-1]) for p in patterns for c in p]
+        # the server waits out the others' slices instead of counting missed cycles
+        pause = (a.seconds + settle) * 3
+        server, sport = _start_server(env, 10.0 * pause + 10.0)
+        procs.append(server)
+        floor, fport = _start_floor(env, pfile, 0.0)
+        busy_floor, bport = _start_floor(env, pfile, BUDGET_US)
+        procs += [floor, busy_floor]
+        cpu0 = [_cpu_s(p.pid) for p in procs]
+        res = _client_process("--interleave", str(a.slices), str(a.seconds), str(settle),
+                              str(sport), str(fport), str(bport),
+                              timeout=a.slices * pause + 120)
+        cpu = [(_cpu_s(p.pid) - c0) / max(1, n)
+               for p, c0, n in zip(procs, cpu0, res["total_cycles"])]
+        rss = _rss_kb(server.pid)
+        busy = _stop_server(server)
     finally:
         pfile.unlink(missing_ok=True)
-    s_med = statistics.median(srv)
-    (flo, flo_cpu), (bflo, _bcpu) = floors[0.0], floors[BUDGET_US]
-    f_med, b_med = statistics.median(flo), statistics.median(bflo)
-    print("bench_server: synchronous mode, 5 players (3v2 keepaway), each (think) answered with "
-          "one command + (done); server and floors measured in alternating rounds")
-    print(f"  server:          {s_med:8.1f} cycles/s  median of {', '.join(f'{x:.0f}' for x in srv)}"
-          f"; {100.0 * statistics.median(busy):.0f} % of its cycles ended in a busy wait "
-          f"(server/busywait.py)")
-    print(f"  transport floor: {f_med:8.1f} cycles/s  median of {', '.join(f'{x:.0f}' for x in flo)}"
-          f"  (bare Python UDP, same message sizes: {sum(sizes) / max(1, len(sizes)):.0f} "
-          f"bytes/player/cycle + think; sleeps in epoll for the (done)s)")
-    print(f"  ratio:           {100.0 * s_med / f_med:8.1f} %  (target >= 50 %)")
-    print(f"  busy floor:      {b_med:8.1f} cycles/s  median of {', '.join(f'{x:.0f}' for x in bflo)}"
-          f"  (the same floor waiting by the server's busy-wait policy): ratio "
-          f"{100.0 * s_med / b_med:.1f} %")
-    sc, fc = statistics.median(srv_cpu) * 1e6, statistics.median(flo_cpu) * 1e6
-    print(f"  CPU per cycle:   server {sc:.0f} us, floor {fc:.0f} us  (medians; less sensitive to "
-          f"machine load than cycles/s)")
-    print(f"  best CPU/cycle:  server {min(srv_cpu) * 1e6:.0f} us, floor {min(flo_cpu) * 1e6:.0f} us"
-          f"  (the least disturbed round)")
+        for p in procs:
+            _kill(p)
+    srv, flo, bflo = res["rates"]
+    pairs = [100.0 * x / y for x, y in zip(srv, flo)]
+    bpairs = [100.0 * x / y for x, y in zip(srv, bflo)]
+    print(f"bench_server: synchronous mode, 5 players (3v2 keepaway), each (think) answered with "
+          f"one command + (done); server and floors in turn, {a.slices} slices of "
+          f"{a.seconds:g} s each")
+    print(f"  server:          {statistics.median(srv):8.1f} cycles/s  (median of slices; "
+          f"{100.0 * busy:.0f} % of its cycles ended in a busy wait, server/busywait.py)")
+    print(f"  transport floor: {statistics.median(flo):8.1f} cycles/s  (bare Python UDP, same "
+          f"message sizes: {sum(sizes) / max(1, len(sizes)):.0f} bytes/player/cycle + think; "
+          f"sleeps in epoll for the (done)s)")
+    print(f"  ratio:           {statistics.median(pairs):8.1f} %  (target >= 50 %; median of the "
+          f"slices' ratios: {_fmt(sorted(pairs), '.1f')})")
+    print(f"  busy floor:      {statistics.median(bflo):8.1f} cycles/s  (the same floor waiting by "
+          f"the server's busy-wait policy): ratio {statistics.median(bpairs):.1f} %")
+    print(f"  CPU per cycle:   server {cpu[0] * 1e6:.0f} us, floor {cpu[1] * 1e6:.0f} us, busy "
+          f"floor {cpu[2] * 1e6:.0f} us  (less sensitive to machine load than cycles/s)")
     print(f"  server peak RSS: {rss / 1024:8.1f} MB  (target <= 80 MB)")
     print(f"  server Python work alone: {python_work():.0f} us CPU per cycle  (same game in "
           f"process, no sockets; the rest of the server's CPU is uvloop and the kernel)")
