@@ -364,6 +364,8 @@ def main() -> None:
     if a.floor:
         run_floor(int(a.floor[0]), a.floor[1], float(a.floor[2]))
         return
+    # SIGTERM (a test's timeout) ends the run through the finally below: no process left
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit("bench_server: terminated"))
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     pfile = Path(f"/tmp/bench_server_patterns_{os.getpid()}.json")
     settle = 0.2
