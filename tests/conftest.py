@@ -39,6 +39,27 @@ def free_udp_ports(n: int) -> list[int]:
     return ports
 
 
+
+def run_in_group(cmd: list[str], timeout: float, cwd: Path = ROOT) -> tuple[int, str]:
+    """Run ``cmd`` in a process group of its own: (exit code, stdout and stderr).  Past
+    ``timeout`` it gets SIGTERM (so that it can stop what it started) and 15 s to end; the
+    group is killed in any case, so nothing it started outlives the test."""
+    p = subprocess.Popen(cmd, cwd=cwd, start_new_session=True, stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True)
+    try:
+        try:
+            out, _ = p.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            p.terminate()
+            out, _ = p.communicate(timeout=15)
+            out += f"\n[killed after {timeout:g} s]"
+    finally:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    return p.returncode, out
+
 class ServerProcess:
     """A running server; ``port``, ``coach_port``, ``olcoach_port``; ``output()`` its stdout."""
 

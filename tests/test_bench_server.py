@@ -3,34 +3,20 @@ of every part (recording, interleaved slices, Python work alone) prints sane fig
 
 from __future__ import annotations
 
-import os
 import re
-import signal
-import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+from tests.conftest import run_in_group
 
 
 @pytest.mark.timeout(150)
 def test_bench_server_short_run():
-    p = subprocess.Popen([sys.executable, "bench/bench_server.py", "--slices", "2",
-                          "--seconds", "0.3"], cwd=ROOT, start_new_session=True,
-                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        out, _ = p.communicate(timeout=120)
-    except subprocess.TimeoutExpired:
-        p.terminate()  # the bench stops its server and floors on SIGTERM
-        out, _ = p.communicate(timeout=15)
-    finally:
-        try:
-            os.killpg(p.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-    assert p.returncode == 0, out[-3000:]
+    # on a timeout the bench gets SIGTERM, on which it stops its server and floors
+    code, out = run_in_group([sys.executable, "bench/bench_server.py", "--slices", "2",
+                              "--seconds", "0.3"], timeout=120)
+    assert code == 0, out[-3000:]
     rates = {k: float(v) for k, v in re.findall(r"^  (server|transport floor|busy floor): +"
                                                   r"([\d.]+) cycles/s", out, re.M)}
     assert set(rates) == {"server", "transport floor", "busy floor"}, out

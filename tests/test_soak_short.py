@@ -4,15 +4,11 @@ synchronous mode with every fault injected once and hostile datagrams on every p
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+from tests.conftest import run_in_group
 
 
 @pytest.mark.timeout(300)
@@ -23,18 +19,10 @@ def test_short_soak(tmp_path):
            "--save-every", "10", "--start-timeout", "60",
            # faults are dense in 150 s and the machine is shared: a looser decay bound
            "--min-speed-ratio", "0.5"]
-    p = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True, stdout=subprocess.PIPE,
-                         stderr=subprocess.STDOUT, text=True)
-    try:
-        out, _ = p.communicate(timeout=280)
-    finally:
-        try:
-            os.killpg(p.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
+    code, out = run_in_group(cmd, timeout=265)
     summary = json.loads((run / "soak-summary.json").read_text())
     assert summary["passed"], summary["problems"]
-    assert p.returncode == 0, out[-3000:]
+    assert code == 0, out[-3000:]
     injected = {f["fault"] for f in summary["faults"] if f.get("injected")}
     assert {"kill -9 keeper", "kill -9 taker", "kill -9 coach", "SIGSTOP 3 s"} <= injected
     # the killed keeper came back with its own number (as did every restarted player)
