@@ -27,6 +27,7 @@ import json
 import multiprocessing as mp
 import os
 import select
+import shutil
 import signal
 import socket
 import subprocess
@@ -162,8 +163,11 @@ def stack(seconds: float, warmup: float) -> tuple[float, dict]:
     try:
         deadline = time.monotonic() + 60
         while log.poll() == 0 and log.episodes == 0:
-            if p.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError(f"the stack did not start: {p.stderr.read()[-2000:]}")
+            if p.poll() is not None:
+                raise RuntimeError(f"the stack stopped before its first episode (logs in "
+                                   f"{run_dir}): {p.stderr.read()[-2000:]}")
+            if time.monotonic() > deadline:  # (its stderr is not read: it is still open)
+                raise RuntimeError(f"no episode within 60 s (logs in {run_dir})")
             time.sleep(0.2)
         time.sleep(warmup)
         pids = json.loads((run_dir / "pids.json").read_text())["children"]
@@ -175,7 +179,7 @@ def stack(seconds: float, warmup: float) -> tuple[float, dict]:
         t2, c2, e2 = time.monotonic(), log.ends[-1], log.episodes
         cpu2 = {name: _cpu(pid) for name, pid in pids.items()}
         if p.poll() is not None:
-            raise RuntimeError(f"the stack stopped: {p.stderr.read()[-2000:]}")
+            raise RuntimeError(f"the stack stopped (logs in {run_dir}): {p.stderr.read()[-2000:]}")
     finally:
         p.send_signal(signal.SIGINT)
         try:
@@ -184,8 +188,9 @@ def stack(seconds: float, warmup: float) -> tuple[float, dict]:
             os.killpg(p.pid, signal.SIGKILL)
     cycles = max(c2 - c1, 1)
     cpu = {name: 1e6 * (cpu2[name] - cpu1[name]) / cycles for name in pids}
-    return (c2 - c1) / (t2 - t1), {"episodes": e2 - e1, "run_dir": str(run_dir), "cpu": cpu,
-                                    "mean_s": log.mean_seconds(last=e2 - e1 or 1)}
+    info = {"episodes": e2 - e1, "cpu": cpu, "mean_s": log.mean_seconds(last=e2 - e1 or 1)}
+    shutil.rmtree(run_dir, ignore_errors=True)  # kept only when the run failed, for its logs
+    return (c2 - c1) / (t2 - t1), info
 
 
 def main() -> int:
@@ -195,6 +200,8 @@ def main() -> int:
     ap.add_argument("--floor-seconds", type=float, default=5.0)
     ap.add_argument("--floor-only", action="store_true")
     a = ap.parse_args()
+    # SIGTERM (a test's timeout) ends the run through stack()'s finally: the stack is stopped
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit("bench_stack: terminated"))
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
     f, f_server, f_client = floor(a.floor_seconds)
     print(f"transport floor ({PLAYERS} players + {TRAINERS} trainer, bare UDP, same sizes and "
