@@ -59,8 +59,11 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
                    help="side of the square keepaway region in metres (default 20)")
     g.add_argument("--keeper-policy", type=keeper_policy, default="learned",
                    help=f"{', '.join(KEEPER_POLICIES)} or module:Class (default learned)")
-    g.add_argument("--taker-policy", choices=TAKER_POLICIES, default="handcoded")
-    g.add_argument("--learner", choices=("sarsa", "qlearning"), default="sarsa")
+    g.add_argument("--taker-policy", choices=TAKER_POLICIES, default="handcoded",
+                   help="the takers' policy (default handcoded: the paper's Hand-coded-T)")
+    g.add_argument("--learner", choices=("sarsa", "qlearning"), default="sarsa",
+                   help="the keepers' update: SMDP Sarsa(lambda) as in the paper (default) "
+                        "or Q-learning")
     g.add_argument("--no-learn", dest="learn", action="store_false",
                    help="evaluate: keepers do not update their weights")
     g.add_argument("--freeze-keepers", type=keeper_list, default=(), metavar="I,J",
@@ -69,7 +72,8 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--load-weights", metavar="DIR", type=Path,
                    help="start from DIR/keeper-<i>.w (copied into the run directory)")
     b = g.add_mutually_exclusive_group()
-    b.add_argument("--episodes", type=int, help="stop after N finished episodes")
+    b.add_argument("--episodes", type=int,
+                   help="stop after N finished episodes (default: run until stopped)")
     b.add_argument("--sim-hours", type=float, help="stop after H simulated hours")
     m = g.add_mutually_exclusive_group()
     m.add_argument("--synch", dest="synch", action="store_true", default=True,
