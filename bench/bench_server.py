@@ -13,14 +13,14 @@
    policy (server.busywait), so that what the server gains by polling is not mistaken for
    less work of its own: polling helps a bare loop far more than it helps the server.
 
-Server and floors are measured in alternating rounds (the machine is shared, so load drifts
-by 10-20 % within a minute): each server round is paired with the floor round that follows it,
-and the ratio reported is the median of the rounds' ratios, which that drift moves far less than
-a ratio of medians.  Prints the medians of cycles/s, the ratios (target >= 50% of the floor),
-the CPU per cycle, the
-server's peak RSS, and the CPU per cycle of the server's Python work alone (the same game
-stepped in this process without sockets).
-Run: ``.venv/bin/python bench/bench_server.py [--seconds S] [--rounds N]`` (~70 s by default).
+A short server game first records the sizes.  Then the server and both floors run side by
+side and one client process drives them in turn, in slices of a second (the machine is shared,
+and its load drifts by 10-20 % within seconds): each server slice is paired with the floor
+slice that follows it, and the ratio reported is the median of the slices' ratios.  Prints the
+medians of cycles/s, the ratios (target >= 50% of the floor), the CPU per cycle, the server's
+peak RSS, and the CPU per cycle of the server's Python work alone (the same game stepped in
+this process without sockets).
+Run: ``.venv/bin/python bench/bench_server.py [--seconds S] [--slices N]`` (~45 s by default).
 """
 
 from __future__ import annotations
@@ -124,15 +124,15 @@ class Players:
             s.close()
 
 
-def run_clients(port: int, seconds: float, warmup: float) -> dict:
-    """One target for ``warmup`` + ``seconds``; the datagram sizes of the measured part."""
+def run_clients(port: int, seconds: float, warmup: float) -> list:
+    """One target for ``warmup`` + ``seconds``: the datagram sizes of the second part
+    (``Players.patterns``)."""
     players = Players(port)
     players.drive(warmup)
     players.recording = True
-    cycles, elapsed = players.drive(seconds)
+    players.drive(seconds)
     players.close()
-    return {"cycles": cycles, "seconds": elapsed, "patterns": players.patterns,
-            "total_cycles": players.thinks}
+    return players.patterns
 
 
 def run_interleaved(ports: list[int], slices: int, seconds: float, settle: float) -> dict:
@@ -286,7 +286,7 @@ def _rss_kb(pid: int) -> int:
     return -1
 
 
-def _client_process(*args: str, timeout: float) -> dict:
+def _client_process(*args: str, timeout: float):
     out = subprocess.run([sys.executable, __file__, *args], capture_output=True, text=True,
                          timeout=timeout)
     return json.loads(out.stdout)
@@ -335,14 +335,9 @@ def _record_sizes(env: dict, seconds: float) -> list:
     """A short server game: the sizes of the datagrams each player gets, cycle by cycle."""
     server, port = _start_server(env, 1.25)
     try:
-        res = _client_process("--client", str(port), str(seconds), "1.0", timeout=seconds + 60)
-        return res["patterns"]
+        return _client_process("--client", str(port), str(seconds), "1.0", timeout=seconds + 60)
     finally:
         _kill(server)
-
-
-def _fmt(xs: list[float], spec: str = ".0f") -> str:
-    return ", ".join(format(x, spec) for x in xs)
 
 
 def main() -> None:
@@ -405,7 +400,7 @@ def main() -> None:
           f"message sizes: {sum(sizes) / max(1, len(sizes)):.0f} bytes/player/cycle + think; "
           f"sleeps in epoll for the (done)s)")
     print(f"  ratio:           {statistics.median(pairs):8.1f} %  (target >= 50 %; median of the "
-          f"slices' ratios: {_fmt(sorted(pairs), '.1f')})")
+          f"slices' ratios: {', '.join(f'{r:.1f}' for r in sorted(pairs))})")
     print(f"  busy floor:      {statistics.median(bflo):8.1f} cycles/s  (the same floor waiting by "
           f"the server's busy-wait policy): ratio {statistics.median(bpairs):.1f} %")
     print(f"  CPU per cycle:   server {cpu[0] * 1e6:.0f} us, floor {cpu[1] * 1e6:.0f} us, busy "

@@ -179,7 +179,8 @@ def stack(seconds: float, warmup: float) -> tuple[float, dict]:
         t2, c2, e2 = time.monotonic(), log.ends[-1], log.episodes
         cpu2 = {name: _cpu(pid) for name, pid in pids.items()}
         if p.poll() is not None:
-            raise RuntimeError(f"the stack stopped (logs in {run_dir}): {p.stderr.read()[-2000:]}")
+            raise RuntimeError(f"the stack stopped (logs in {run_dir}): "
+                               f"{p.stderr.read()[-2000:]}")
     finally:
         p.send_signal(signal.SIGINT)
         try:
@@ -188,9 +189,8 @@ def stack(seconds: float, warmup: float) -> tuple[float, dict]:
             os.killpg(p.pid, signal.SIGKILL)
     cycles = max(c2 - c1, 1)
     cpu = {name: 1e6 * (cpu2[name] - cpu1[name]) / cycles for name in pids}
-    info = {"episodes": e2 - e1, "cpu": cpu, "mean_s": log.mean_seconds(last=e2 - e1 or 1)}
     shutil.rmtree(run_dir, ignore_errors=True)  # kept only when the run failed, for its logs
-    return (c2 - c1) / (t2 - t1), info
+    return (c2 - c1) / (t2 - t1), {"episodes": e2 - e1, "cpu": cpu}
 
 
 def main() -> int:

@@ -19,6 +19,7 @@ import os
 BUDGET_US = 200.0
 """Default longest busy wait per cycle, in microseconds (``python -m server --busy-wait-us``)."""
 
+
 def valid_budget(us: float) -> bool:
     """A usable ``--busy-wait-us``: a finite number of microseconds >= 0."""
     return 0.0 <= us < math.inf

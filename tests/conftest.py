@@ -39,7 +39,6 @@ def free_udp_ports(n: int) -> list[int]:
     return ports
 
 
-
 def run_in_group(cmd: list[str], timeout: float, cwd: Path = ROOT) -> tuple[int, str]:
     """Run ``cmd`` in a process group of its own: (exit code, stdout and stderr).  Past
     ``timeout`` it gets SIGTERM (so that it can stop what it started) and 15 s to end; the
@@ -59,6 +58,7 @@ def run_in_group(cmd: list[str], timeout: float, cwd: Path = ROOT) -> tuple[int,
         except ProcessLookupError:
             pass
     return p.returncode, out
+
 
 class ServerProcess:
     """A running server; ``port``, ``coach_port``, ``olcoach_port``; ``output()`` its stdout."""

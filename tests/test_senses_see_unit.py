@@ -208,7 +208,6 @@ def test_ticks_at_once_are_ticks_one_by_one():
         assert ticks_due(b, n) == one_by_one and b.see_count == a.see_count, (width, quality, start, n)
 
 
-
 def test_a_cycles_sees_for_all_players_at_once():
     """sees_due gives each player the sees of its own kind of visual event this cycle (timer
     ticks or synch-see moments) by the counter rule, and nothing to a player off the pitch,
@@ -239,6 +238,7 @@ def test_a_cycles_sees_for_all_players_at_once():
         assert got == want
         assert [p.see_count for p in group] == [q.see_count for q in twins]
         assert all(n == 0 for p, n in zip(group, got) if not p.enabled)
+
 
 def test_view_widths_qualities_intervals_and_cones():
     w, me = world()
