@@ -33,7 +33,9 @@ class BusyWait:
 
     ``budget`` is the longest busy wait in seconds (0: never).  The running mean of waits
     starts at the budget, so the server first sleeps and measures; it polls once the mean has
-    fallen under ``budget / 2``, and stops when answers get slow again."""
+    fallen under ``budget / 2``, and stops when answers get slow again.  A wait counts as at
+    most the budget: one long pause (a client stopped in a debugger, the machine busy for a
+    moment) would otherwise switch polling off for dozens of fast cycles."""
 
     def __init__(self, budget_us: float = BUDGET_US, cores: int | None = None) -> None:
         if not valid_budget(budget_us):
@@ -48,4 +50,4 @@ class BusyWait:
         return self.mean < 0.5 * self.budget
 
     def record(self, wait: float) -> None:
-        self.mean += (wait - self.mean) * _GAIN
+        self.mean += ((wait if wait < self.budget else self.budget) - self.mean) * _GAIN

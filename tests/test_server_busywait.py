@@ -32,6 +32,19 @@ def test_policy_polls_only_while_answers_come_fast():
     assert b.wanted()
 
 
+def test_one_long_pause_does_not_switch_polling_off():
+    """A wait counts as at most the budget: a client stopped for a second (a debugger, a
+    loaded machine) leaves the policy polling, as a run of slow answers does not."""
+    b = BusyWait(200.0, cores=2)
+    for _ in range(40):
+        b.record(30e-6)
+    b.record(1.0)
+    assert b.wanted()
+    for _ in range(10):
+        b.record(1.0)
+    assert not b.wanted()
+
+
 def test_policy_never_polls_on_one_core_or_with_no_budget():
     for b in (BusyWait(200.0, cores=1), BusyWait(0.0, cores=2)):
         for _ in range(100):
