@@ -97,6 +97,10 @@ class Server:
         self._timeout: asyncio.TimerHandle | None = None
         self._deadline = 0.0
         self._post_think: list[str] = []
+        self._precomposed: tuple | None = None
+        """The sees due after the last think, composed during the think phase
+        (``_precompose``): (events, players, their see counters after, [(session, see)])."""
+        self._precomposed_at = -1
         self.missed_in_row = 0
         self.held = roster.HeldInits()
         self.busy = BusyWait(busy_wait_us)
@@ -367,6 +371,7 @@ class Server:
             if len(data) > 8192:
                 s.send(TOO_LONG)
                 return
+            self._may_show(s, data)
             logs = self.logs
             if logs is not None and logs.rcl is None:
                 logs = None
@@ -423,6 +428,7 @@ class Server:
             self._check_all_done()
 
     def _rebuild_active(self) -> None:
+        self._precomposed = None  # a player came or went: the sees composed before are stale
         self.active = [s for s in self.player_sessions if s is not None]
         self.active_players = [s.obj for s in self.active]
 
@@ -493,6 +499,7 @@ class Server:
             p = s.obj
             for data in batch:
                 try:
+                    self._may_show(s, data)
                     for r in execute(world, p, data):
                         s.send(r)  # not cached: a send can close the session (then it drops)
                     if not p.enabled:
@@ -573,15 +580,83 @@ class Server:
 
     def event(self, ev: str) -> None:
         """One timed event of a cycle: a non-synch visual tick or the synch-see moment."""
+        for s, data in self._compose_event(ev):
+            s.send(data)
+
+    def _compose_event(self, ev: str) -> list[tuple[Session, bytes]]:
         world = self.world
         synch = ev == "synch_see"
         rng = world.rng_see
         counts = see_timing.sees_due(self.active_players, 0 if synch else 1, 1 if synch else 0)
-        for s, n in zip(self.active, counts):
-            if n:
-                s.send(see.see_message(world, s.obj, rng))
+        out = [(s, see.see_message(world, s.obj, rng)) for s, n in zip(self.active, counts) if n]
         if synch:
-            self.send_see_global()
+            out += [(s, s.obj.see_global(world)) for s in self._thinking_coaches()]
+        return out
+
+    def _may_show(self, s: Session, data: bytes) -> None:
+        """A datagram of the think phase is about to run: if a see could show what it does
+        (anything but the player commands of ``commands.UNSEEN``, or a coach's bare
+        ``(done)``), the sees composed before it are dropped and composed again at their
+        moment."""
+        if self._precomposed is not None and not (
+                commands.unseen(data) if s.kind == "player" else data == commands.DONE):
+            self._precomposed = None
+
+    def _precompose(self) -> None:
+        """Compose now, while the clients think, the sees of the visual ticks that fall after
+        this think (sent when the next cycle starts, before its step), instead of on the next
+        cycle's critical path.  Nothing in the world moves until then but by the think
+        phase's datagrams, so they are kept unless one of those could show in them
+        (``_may_show``) or a player comes or goes.  Composed in every synchronous cycle at the
+        same point, after its pre-think sees, they draw the see noise in the same order as
+        when composed at their moment; only the draws of dropped ones are lost.  The see
+        counters are left as they were until the sees are sent."""
+        if self._precomposed_at == self.steps:
+            return
+        self._precomposed_at = self.steps
+        self._precomposed = None
+        events = self._post_think
+        if not events:
+            return
+        players = self.active_players
+        before = [p.see_count for p in players]
+        try:
+            sends = []
+            for ev in events:
+                sends += self._compose_event(ev)
+            after = [p.see_count for p in players]
+        except Exception as e:
+            _log(f"server: error composing the sees after the think of {self.world.time}: {e!r}")
+            sends = None
+        for p, c in zip(players, before):
+            p.see_count = c
+        if sends is not None:
+            self._precomposed = (events, players, after, sends)
+
+    def _post_think_sees(self) -> None:
+        """The sees of the visual ticks after the last think: the precomposed ones if they
+        still hold, else composed now."""
+        sends = self._take_precomposed()
+        if sends is None:
+            for ev in self._post_think:
+                self.event(ev)
+            return
+        for s, data in sends:
+            s.send(data)
+
+    def _take_precomposed(self) -> list[tuple[Session, bytes]] | None:
+        """The precomposed sees, their see counters set, if they are still the cycle's: not
+        dropped, and neither the events (a kick-off restarts the visual timer) nor the
+        players changed since."""
+        pc, self._precomposed = self._precomposed, None
+        if pc is None:
+            return None
+        events, players, counts, sends = pc
+        if events is not self._post_think or players is not self.active_players:
+            return None
+        for p, c in zip(players, counts):
+            p.see_count = c
+        return sends
 
     def send_see_global(self) -> None:
         world = self.world
@@ -607,6 +682,7 @@ class Server:
         finally:
             for s in burst:
                 s.release()
+        self._precompose()
 
     def _synch_cycle(self) -> None:
         self.thinking = False
@@ -619,8 +695,7 @@ class Server:
                         self._init_player(addr, team, version, goalie)
             self.run_buffered()
             self._restart_visual_timer()
-            for ev in self._post_think:
-                self.event(ev)
+            self._post_think_sees()
             events = self._advance()
             pre: list[str] = []
             after = pre

@@ -28,7 +28,7 @@ _CACHE_MAX_LEN = 256
 not be able to hold megabytes in the cache."""
 
 
-def _plan(data: bytes) -> tuple[tuple, bool]:
+def _plan(data: bytes) -> tuple[tuple, bool, bool]:
     parsed = pc.parse_commands(data)
     steps = []
     plain = parsed.plain
@@ -36,7 +36,24 @@ def _plan(data: bytes) -> tuple[tuple, bool]:
         handler = _HANDLERS.get(type(cmd))
         if handler is not None and (plain or pc.is_finite(cmd)):
             steps.append((handler, cmd))
-    return tuple(steps), parsed.error is not None
+    unseen = all(type(cmd) in UNSEEN for _h, cmd in steps)
+    return tuple(steps), parsed.error is not None, unseen
+
+
+def _plan_of(data: bytes) -> tuple[tuple, bool, bool]:
+    plan = _CACHE.get(data)
+    if plan is None:
+        plan = _plan(data)
+        if len(data) <= _CACHE_MAX_LEN:
+            if len(_CACHE) >= _CACHE_SIZE:
+                _CACHE.clear()
+            _CACHE[data] = plan
+    return plan
+
+
+def unseen(data: bytes) -> bool:
+    """Whether no see can show what this datagram does before the next step (``UNSEEN``)."""
+    return data == DONE or _plan_of(data)[2]
 
 
 def execute(world: World, p: Player, data: bytes) -> list[bytes]:
@@ -48,14 +65,7 @@ def execute(world: World, p: Player, data: bytes) -> list[bytes]:
     n = len(data)
     if (n == 0 or data[-1] != 0 or n >= 8192) and p.version >= 8.0:
         replies.append(NOT_NULL)
-    plan = _CACHE.get(data)
-    if plan is None:
-        plan = _plan(data)
-        if n <= _CACHE_MAX_LEN:
-            if len(_CACHE) >= _CACHE_SIZE:
-                _CACHE.clear()
-            _CACHE[data] = plan
-    steps, error = plan
+    steps, error, _unseen = _plan_of(data)
     for handler, cmd in steps:
         if not p.enabled:
             break
@@ -138,6 +148,14 @@ _HANDLERS = {
     pc.Compression: lambda w, p, c: b"(warning compression_unsupported)\0",
     pc.Clang: lambda w, p, c: _msg(f"(ok clang (ver {c.min_ver} {c.max_ver}))"),
 }
+
+
+UNSEEN = frozenset({pc.Dash, pc.DashLegs, pc.Turn, pc.TurnNeck, pc.Say, pc.AttentionTo, pc.Ear,
+                    pc.SenseBodyRequest, pc.Score, pc.Done, pc.LongKick, pc.Compression,
+                    pc.Clang})
+"""Commands whose effect no see shows before the next step: dash, turn and turn_neck act in the
+step, the others never show.  The synchronous server composes the sees due after a think before
+the think phase's commands run, and keeps them only if every command was one of these."""
 
 
 def disable(world: World, p: Player) -> None:
