@@ -32,6 +32,7 @@ from . import commands, hear, monitor, physics, roster, see, see_timing, trainer
 from .fullstate import fullstate_message
 from .body import sense_body_message
 from .busywait import BusyWait
+from .see_ahead import SeesAhead, Twin
 from .limits import REFUSED, LimitParams, Limits
 from .network import Endpoint, Session, clip, open_session_socket, open_wellknown
 from .referees import standard_referees
@@ -97,10 +98,9 @@ class Server:
         self._timeout: asyncio.TimerHandle | None = None
         self._deadline = 0.0
         self._post_think: list[str] = []
-        self._precomposed: tuple | None = None
-        """The sees due after the last think, composed during the think phase
-        (``_precompose``): (events, players, their see counters after, [(session, see)])."""
-        self._precomposed_at = -1
+        self._ahead: SeesAhead | None = None
+        """The sees due after the last think, composed while the clients think."""
+        self._twin = Twin()
         self.missed_in_row = 0
         self.held = roster.HeldInits()
         self.busy = BusyWait(busy_wait_us)
@@ -428,7 +428,7 @@ class Server:
             self._check_all_done()
 
     def _rebuild_active(self) -> None:
-        self._precomposed = None  # a player came or went: the sees composed before are stale
+        self._drop_ahead()  # a player came or went: the sees composed ahead are stale
         self.active = [s for s in self.player_sessions if s is not None]
         self.active_players = [s.obj for s in self.active]
 
@@ -578,85 +578,69 @@ class Server:
             if fs:
                 s.send(fs)
 
-    def event(self, ev: str) -> None:
-        """One timed event of a cycle: a non-synch visual tick or the synch-see moment."""
-        for s, data in self._compose_event(ev):
-            s.send(data)
-
-    def _compose_event(self, ev: str) -> list[tuple[Session, bytes]]:
+    def event(self, ev: str, rng: Any = None) -> None:
+        """One timed event of a cycle: a non-synch visual tick or the synch-see moment, its see
+        noise drawn from ``rng`` (default ``World.rng_see``)."""
         world = self.world
         synch = ev == "synch_see"
-        rng = world.rng_see
+        if rng is None:
+            rng = world.rng_see
         counts = see_timing.sees_due(self.active_players, 0 if synch else 1, 1 if synch else 0)
-        out = [(s, see.see_message(world, s.obj, rng)) for s, n in zip(self.active, counts) if n]
+        for s, n in zip(self.active, counts):
+            if n:
+                s.send(see.see_message(world, s.obj, rng))
         if synch:
-            out += [(s, s.obj.see_global(world)) for s in self._thinking_coaches()]
-        return out
+            self.send_see_global()
+
+    # ------------------------------------------------------------------ sees composed ahead
+
+    def _plan_ahead(self) -> None:
+        """After a synchronous cycle's (think)s: compose the sees its post-think events will
+        send, while the clients think (server.see_ahead)."""
+        self._drop_ahead()
+        if not (self._post_think and self.synch):
+            return
+        ahead = SeesAhead(self.world, self._post_think, self.active, self.active_players,
+                          self._thinking_coaches(), self._twin)
+        try:
+            ahead.compose()
+        except Exception as e:  # composed again at their moment (and logged again if it fails)
+            _log(f"server: error composing the sees after the think of {self.world.time}: {e!r}")
+            ahead.drop()
+            return
+        self._ahead = ahead
+
+    def _drop_ahead(self) -> None:
+        if self._ahead is not None:
+            self._ahead.drop()
+            self._ahead = None
 
     def _may_show(self, s: Session, data: bytes) -> None:
         """A datagram of the think phase is about to run: if a see could show what it does
         (anything but the player commands of ``commands.UNSEEN``, or a coach's bare
-        ``(done)``), the sees composed before it are dropped and composed again at their
-        moment."""
-        if self._precomposed is not None and not (
+        ``(done)``), the sees composed ahead are dropped and composed at their moment."""
+        if self._ahead is not None and not (
                 commands.unseen(data) if s.kind == "player" else data == commands.DONE):
-            self._precomposed = None
-
-    def _precompose(self) -> None:
-        """Compose now, while the clients think, the sees of the visual ticks that fall after
-        this think (sent when the next cycle starts, before its step), instead of on the next
-        cycle's critical path.  Nothing in the world moves until then but by the think
-        phase's datagrams, so they are kept unless one of those could show in them
-        (``_may_show``) or a player comes or goes.  Composed in every synchronous cycle at the
-        same point, after its pre-think sees, they draw the see noise in the same order as
-        when composed at their moment; only the draws of dropped ones are lost.  The see
-        counters are left as they were until the sees are sent."""
-        if self._precomposed_at == self.steps:
-            return
-        self._precomposed_at = self.steps
-        self._precomposed = None
-        events = self._post_think
-        if not events:
-            return
-        players = self.active_players
-        before = [p.see_count for p in players]
-        try:
-            sends = []
-            for ev in events:
-                sends += self._compose_event(ev)
-            after = [p.see_count for p in players]
-        except Exception as e:
-            _log(f"server: error composing the sees after the think of {self.world.time}: {e!r}")
-            sends = None
-        for p, c in zip(players, before):
-            p.see_count = c
-        if sends is not None:
-            self._precomposed = (events, players, after, sends)
+            self._drop_ahead()
 
     def _post_think_sees(self) -> None:
-        """The sees of the visual ticks after the last think: the precomposed ones if they
-        still hold, else composed now."""
-        sends = self._take_precomposed()
-        if sends is None:
+        """The sees of the visual ticks after the last think: those composed ahead if they
+        still hold (neither the events, which a kick-off clears, nor the players changed),
+        else composed now."""
+        ahead, self._ahead = self._ahead, None
+        if ahead is not None:
+            sends = (ahead.due() if ahead.events is self._post_think
+                     and ahead.players is self.active_players else None)
+            if sends is not None:
+                for s, data in sends:
+                    s.send(data)
+                return
+            ahead.drop()
+        if self._post_think:
+            late = self._twin.recorder(self.world)
             for ev in self._post_think:
-                self.event(ev)
-            return
-        for s, data in sends:
-            s.send(data)
-
-    def _take_precomposed(self) -> list[tuple[Session, bytes]] | None:
-        """The precomposed sees, their see counters set, if they are still the cycle's: not
-        dropped, and neither the events (a kick-off restarts the visual timer) nor the
-        players changed since."""
-        pc, self._precomposed = self._precomposed, None
-        if pc is None:
-            return None
-        events, players, counts, sends = pc
-        if events is not self._post_think or players is not self.active_players:
-            return None
-        for p, c in zip(players, counts):
-            p.see_count = c
-        return sends
+                self.event(ev, late)
+            self._twin.follow(late)
 
     def send_see_global(self) -> None:
         world = self.world
@@ -682,7 +666,7 @@ class Server:
         finally:
             for s in burst:
                 s.release()
-        self._precompose()
+        self._plan_ahead()
 
     def _synch_cycle(self) -> None:
         self.thinking = False

@@ -247,7 +247,8 @@ class World:
     Random generators, one per purpose so that a change in one use does not shift the others
     (all derived from ``seed``): ``rng_move`` (movement noise), ``rng_action`` (turn/kick/tackle/
     catch noise and success draws), ``rng_order`` (per-cycle shuffles), ``rng_see`` (see noise and
-    optional fields), ``rng_hear`` (which message a listener hears), ``rng_referee`` (referee
+    optional fields), ``rng_see_late`` (the same for the sees of the visual ticks after a
+    synchronous think, which are composed ahead: server.see_ahead), ``rng_hear`` (which message a listener hears), ``rng_referee`` (referee
     placements, e.g. keepaway resets), ``rng_collide`` (separation of coincident objects).
     All are re-seeded at the first kick-off (``change_play_mode`` out of before_kick_off).
     """
@@ -256,8 +257,8 @@ class World:
         "sp", "pp", "types", "seed", "time", "stoppage", "play_mode", "ball", "players",
         "team_l", "team_r", "team_size", "score_l", "score_r", "ball_holder", "referees",
         "says", "coach_says", "referee_out",
-        "rng_move", "rng_action", "rng_order", "rng_see", "rng_hear", "rng_referee",
-        "rng_collide", "_kicked_off", "on_pitch",
+        "rng_move", "rng_action", "rng_order", "rng_see", "rng_see_late", "rng_hear",
+        "rng_referee", "rng_collide", "_kicked_off", "on_pitch",
     )
 
     def __init__(self, sp: "ServerParam", pp: "PlayerParam", types: "list[PlayerType]",
@@ -294,7 +295,8 @@ class World:
 
     def _seed_generators(self, phase: str) -> None:
         # String seeds hash deterministically (sha512), independent of PYTHONHASHSEED.
-        for purpose in ("move", "action", "order", "see", "hear", "referee", "collide"):
+        for purpose in ("move", "action", "order", "see", "see_late", "hear", "referee",
+                        "collide"):
             setattr(self, "rng_" + purpose, random.Random(f"{self.seed}:{purpose}:{phase}"))
 
     @property
