@@ -371,7 +371,8 @@ class Server:
             if len(data) > 8192:
                 s.send(TOO_LONG)
                 return
-            self._may_show(s, data)
+            if s.kind != "player" and data != commands.DONE:
+                world.see_changed = True  # a trainer's, coach's or monitor's command may show
             logs = self.logs
             if logs is not None and logs.rcl is None:
                 logs = None
@@ -499,7 +500,6 @@ class Server:
             p = s.obj
             for data in batch:
                 try:
-                    self._may_show(s, data)
                     for r in execute(world, p, data):
                         s.send(r)  # not cached: a send can close the session (then it drops)
                     if not p.enabled:
@@ -600,6 +600,7 @@ class Server:
         self._drop_ahead()
         if not (self._post_think and self.synch):
             return
+        self.world.see_changed = False
         ahead = SeesAhead(self.world, self._post_think, self.active, self.active_players,
                           self._thinking_coaches(), self._twin)
         try:
@@ -615,21 +616,14 @@ class Server:
             self._ahead.drop()
             self._ahead = None
 
-    def _may_show(self, s: Session, data: bytes) -> None:
-        """A datagram of the think phase is about to run: if a see could show what it does
-        (anything but the player commands of ``commands.UNSEEN``, or a coach's bare
-        ``(done)``), the sees composed ahead are dropped and composed at their moment."""
-        if self._ahead is not None and not (
-                commands.unseen(data) if s.kind == "player" else data == commands.DONE):
-            self._drop_ahead()
-
     def _post_think_sees(self) -> None:
         """The sees of the visual ticks after the last think: those composed ahead if they
-        still hold (neither the events, which a kick-off clears, nor the players changed),
-        else composed now."""
+        still hold (no command since could show in them, and neither the events, which a
+        kick-off clears, nor the players changed), else composed now."""
         ahead, self._ahead = self._ahead, None
         if ahead is not None:
-            sends = (ahead.due() if ahead.events is self._post_think
+            sends = (ahead.due() if not self.world.see_changed
+                     and ahead.events is self._post_think
                      and ahead.players is self.active_players else None)
             if sends is not None:
                 for s, data in sends:

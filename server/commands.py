@@ -40,22 +40,6 @@ def _plan(data: bytes) -> tuple[tuple, bool, bool]:
     return tuple(steps), parsed.error is not None, unseen
 
 
-def _plan_of(data: bytes) -> tuple[tuple, bool, bool]:
-    plan = _CACHE.get(data)
-    if plan is None:
-        plan = _plan(data)
-        if len(data) <= _CACHE_MAX_LEN:
-            if len(_CACHE) >= _CACHE_SIZE:
-                _CACHE.clear()
-            _CACHE[data] = plan
-    return plan
-
-
-def unseen(data: bytes) -> bool:
-    """Whether no see can show what this datagram does before the next step (``UNSEEN``)."""
-    return data == DONE or _plan_of(data)[2]
-
-
 def execute(world: World, p: Player, data: bytes) -> list[bytes]:
     """Run one datagram of player commands; return the replies."""
     if data == DONE:
@@ -65,7 +49,16 @@ def execute(world: World, p: Player, data: bytes) -> list[bytes]:
     n = len(data)
     if (n == 0 or data[-1] != 0 or n >= 8192) and p.version >= 8.0:
         replies.append(NOT_NULL)
-    steps, error, _unseen = _plan_of(data)
+    plan = _CACHE.get(data)
+    if plan is None:
+        plan = _plan(data)
+        if n <= _CACHE_MAX_LEN:
+            if len(_CACHE) >= _CACHE_SIZE:
+                _CACHE.clear()
+            _CACHE[data] = plan
+    steps, error, unseen = plan
+    if not unseen:
+        world.see_changed = True
     for handler, cmd in steps:
         if not p.enabled:
             break
@@ -154,8 +147,9 @@ UNSEEN = frozenset({pc.Dash, pc.DashLegs, pc.Turn, pc.TurnNeck, pc.Say, pc.Atten
                     pc.SenseBodyRequest, pc.Score, pc.Done, pc.LongKick, pc.Compression,
                     pc.Clang})
 """Commands whose effect no see shows before the next step: dash, turn and turn_neck act in the
-step, the others never show.  The synchronous server composes the sees due after a think before
-the think phase's commands run, and keeps them only if every command was one of these."""
+step, the others never show.  A datagram with any other command sets ``World.see_changed``: the
+synchronous server composes the sees due after a think before the think phase's commands run
+(server.see_ahead), and keeps them only if none did."""
 
 
 def disable(world: World, p: Player) -> None:

@@ -5,7 +5,7 @@ cycle starts, before its step.  They show the world as the step left it, and unt
 sent only the think phase's own datagrams can change it.  So the server composes them as soon
 as the (think)s have left, while the clients think (off the next cycle's critical path), and
 sends them when the next cycle starts unless something happened since that a see could show
-(``server.app.Server._may_show``).
+(``World.see_changed``, or a player came or went).
 
 Sees given up are composed again at their moment, drawing what they would have drawn: their
 noise comes from a generator of its own (``World.rng_see_late``), and a ``Twin`` of it stays

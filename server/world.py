@@ -258,7 +258,7 @@ class World:
         "team_l", "team_r", "team_size", "score_l", "score_r", "ball_holder", "referees",
         "says", "coach_says", "referee_out",
         "rng_move", "rng_action", "rng_order", "rng_see", "rng_see_late", "rng_hear",
-        "rng_referee", "rng_collide", "_kicked_off", "on_pitch",
+        "rng_referee", "rng_collide", "_kicked_off", "on_pitch", "see_changed",
     )
 
     def __init__(self, sp: "ServerParam", pp: "PlayerParam", types: "list[PlayerType]",
@@ -289,6 +289,10 @@ class World:
         skip the empty slots.  Whatever sets ``Player.enabled`` calls ``refresh_on_pitch``
         (server.roster, commands.disable and the monitor's dispdiscard do; so must a test that
         builds a scene by hand); each step refreshes it as well."""
+        self.see_changed = False
+        """Set by a command that a see could show before the next step (anything but the
+        player commands of ``server.commands.UNSEEN``): the sees composed ahead of the think
+        phase are then given up (server.see_ahead)."""
         self._seed_generators("start")
         for p in self.players:  # rcssserver's Player constructor: full body even off the pitch
             self.recover(p)

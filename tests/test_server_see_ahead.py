@@ -9,10 +9,11 @@ from __future__ import annotations
 import random
 
 from protocol import commands as pc
-from protocol.params import PlayerParam, ServerParam
+from protocol.params import PlayerParam, ServerParam, generate_player_types
 from server import commands, monitor, roster
 from server.app import Server
 from server.network import Session
+from server.world import World
 from server.trainer import accept_trainer
 
 # Player commands no see shows before the step (most of them, so that many think phases keep
@@ -127,5 +128,11 @@ def test_every_player_command_is_classed():
             pc.SynchSee, pc.GaussianSee, pc.Bye}
     assert set(commands._HANDLERS) == commands.UNSEEN | seen
     assert not commands.UNSEEN & seen
-    assert commands.unseen(b"(dash 50)(turn_neck 10)\0") and commands.unseen(b"(done)\0")
-    assert not commands.unseen(b"(dash 50)(pointto 5 0)\0")
+    world = World(ServerParam(), PlayerParam(), generate_player_types(ServerParam(),
+                                                                     PlayerParam(), 1), 1)
+    p = roster.add_player(world, "keepers", 15.0, False)
+    for data, changed in ((b"(dash 50)(turn_neck 10)\0", False), (b"(done)\0", False),
+                          (b"(bogus)\0", False), (b"(dash 50)(pointto 5 0)\0", True)):
+        world.see_changed = False
+        commands.execute(world, p, data)
+        assert world.see_changed == changed, data
