@@ -262,6 +262,7 @@ class Server:
         self._open_player(p, addr, head, [b"(ok synch_see)\0"] if p.version >= 18 else [])
 
     def _open_player(self, p, addr, head: bytes, tail: list[bytes]) -> None:
+        self.world.see_changed = True  # on the pitch now, even if its socket fails to open
         s = self._new_session("player", p, addr, p.version)
         self.player_sessions[p.index] = s
         self._rebuild_active()
@@ -429,7 +430,6 @@ class Server:
             self._check_all_done()
 
     def _rebuild_active(self) -> None:
-        self._drop_ahead()  # a player came or went: the sees composed ahead are stale
         self.active = [s for s in self.player_sessions if s is not None]
         self.active_players = [s.obj for s in self.active]
 
@@ -601,13 +601,15 @@ class Server:
         if not (self._post_think and self.synch):
             return
         self.world.see_changed = False
-        ahead = SeesAhead(self.world, self._post_think, self.active, self.active_players,
-                          self._thinking_coaches(), self._twin)
+        ahead = None
         try:
+            ahead = SeesAhead(self.world, self._post_think, self.active, self.active_players,
+                              self._thinking_coaches(), self._twin)
             ahead.compose()
         except Exception as e:  # composed again at their moment (and logged again if it fails)
             _log(f"server: error composing the sees after the think of {self.world.time}: {e!r}")
-            ahead.drop()
+            if ahead is not None:
+                ahead.drop()
             return
         self._ahead = ahead
 
@@ -632,9 +634,11 @@ class Server:
             ahead.drop()
         if self._post_think:
             late = self._twin.recorder(self.world)
-            for ev in self._post_think:
-                self.event(ev, late)
-            self._twin.follow(late)
+            try:
+                for ev in self._post_think:
+                    self.event(ev, late)
+            finally:  # what was drawn before an error was drawn all the same
+                self._twin.follow(late)
 
     def send_see_global(self) -> None:
         world = self.world

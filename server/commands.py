@@ -18,9 +18,9 @@ from .world import Player, World
 ILLEGAL = b"(error illegal_command_form)\0"
 NOT_NULL = b"(warning message_not_null_terminated)\0"
 DONE = b"(done)\0"
-_CACHE: dict[bytes, tuple[tuple, bool]] = {}
+_CACHE: dict[bytes, tuple[tuple, bool, bool]] = {}
 """Per datagram content: the (handler, command) pairs to run (commands with a handler and only
-finite numbers) and whether a syntax error follows them.  Agents repeat the same commands and
+finite numbers), whether a syntax error follows them, and whether they are all ``UNSEEN``.  Agents repeat the same commands and
 parse results are immutable, so a repeated datagram is neither parsed nor checked again."""
 _CACHE_SIZE = 4096
 _CACHE_MAX_LEN = 256

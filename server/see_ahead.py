@@ -57,7 +57,8 @@ class Twin:
             self.rng.setstate(rng.getstate())
             self.of = rng
 
-    def recorder(self, world: Any) -> _Recorder:
+    @staticmethod
+    def recorder(world: Any) -> _Recorder:
         """What every see after a think draws from: the late-see generator, its calls noted."""
         return _Recorder(world.rng_see_late)
 
@@ -98,15 +99,17 @@ class SeesAhead:
         self.players = players
         before = [p.see_count for p in players]
         items: list[tuple[Any, bool]] = []  # (session, a see: True / a see_global: False)
-        for ev in events:  # the counters move as Server.event moves them, then go back
-            synch = ev == "synch_see"
-            due = see_timing.sees_due(players, 0 if synch else 1, 1 if synch else 0)
-            items += [(s, True) for s, n in zip(sessions, due) if n]
-            if synch:
-                items += [(s, False) for s in coaches]
-        self.counts = [p.see_count for p in players]
-        for p, c in zip(players, before):
-            p.see_count = c
+        try:
+            for ev in events:  # the counters move as Server.event moves them, then go back
+                synch = ev == "synch_see"
+                due = see_timing.sees_due(players, 0 if synch else 1, 1 if synch else 0)
+                items += [(s, True) for s, n in zip(sessions, due) if n]
+                if synch:
+                    items += [(s, False) for s in coaches]
+            self.counts = [p.see_count for p in players]
+        finally:
+            for p, c in zip(players, before):
+                p.see_count = c
         self.items = items
         self.out: list[tuple[Any, bytes]] = []
         twin.ready(world.rng_see_late)

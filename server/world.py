@@ -290,9 +290,10 @@ class World:
         (server.roster, commands.disable and the monitor's dispdiscard do; so must a test that
         builds a scene by hand); each step refreshes it as well."""
         self.see_changed = False
-        """Set by a command that a see could show before the next step (anything but the
-        player commands of ``server.commands.UNSEEN``): the sees composed ahead of the think
-        phase are then given up (server.see_ahead)."""
+        """Set by a command that a see could show before the next step (any datagram but those
+        of the player commands of ``server.commands.UNSEEN`` and a trainer's, coach's or
+        monitor's bare ``(done)``) and by a player coming on: the sees composed ahead of the
+        think phase are then given up (server.see_ahead)."""
         self._seed_generators("start")
         for p in self.players:  # rcssserver's Player constructor: full body even off the pitch
             self.recover(p)

@@ -13,6 +13,7 @@ from protocol.params import PlayerParam, ServerParam, generate_player_types
 from server import commands, monitor, roster
 from server.app import Server
 from server.network import Session
+from server.see_ahead import Twin
 from server.world import World
 from server.trainer import accept_trainer
 
@@ -32,16 +33,37 @@ MONITOR_CMDS = [b"(compression 1)", b"(nonsense)", b"(dispplayer 1 2 -300 400 45
 
 
 class NoAhead(Server):
-    """The reference: every see composed at its moment."""
+    """The reference: every see after the think composed at its moment, straight from the
+    late-see generator (no recorder, no twin)."""
 
     def _plan_ahead(self) -> None:
         self._ahead = None
+
+    def _post_think_sees(self) -> None:
+        for ev in self._post_think:
+            self.event(ev, self.world.rng_see_late)
+
+
+class CountingTwin(Twin):
+    __slots__ = ("take_overs",)
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.take_overs = 0
+
+    def take_over(self, world) -> None:
+        self.take_overs += 1
+        super().take_over(world)
 
 
 class Ahead(Server):
     """Counts the think phases whose sees composed ahead were sent."""
 
     kept = 0
+
+    def __init__(self, *a, **k) -> None:
+        super().__init__(*a, **k)
+        self._twin = CountingTwin()
 
     def _post_think_sees(self) -> None:
         ahead = self._ahead
@@ -97,6 +119,8 @@ def _play(cls: type, cycles: int, seed: int) -> tuple:
             s.pending = [cmd + b"\0", b"(done)\0"]
         if cycle == cycles - 100:
             players.pop().pending = [b"(turn_neck 5)(bye)\0"]  # a player leaves
+        if cycle == cycles - 200:  # another one's socket fails while the others think
+            server._on_session_error(players.pop(0), ConnectionRefusedError())
         r = rnd.random()
         if r < 0.03:
             trainer.pending = [rnd.choice(TRAINER_CMDS) + b"\0"]
@@ -120,6 +144,21 @@ def test_composing_ahead_never_changes_the_game():
         assert len(log[name]) == len(sent) > 100 and log[name] == sent, name
     # many think phases sent all their sees composed ahead, many dropped them
     assert server.kept > 200, server.kept
+    assert server._twin.take_overs > 50, server._twin.take_overs  # given up after drawing
+    # and nothing is left behind once the last think phase's sees, composed ahead but never
+    # sent, are given up: the same generator state and see counters
+    server._drop_ahead()
+    assert server.world.rng_see_late.getstate() == ref.world.rng_see_late.getstate()
+    assert [p.see_count for p in server.world.players] == [p.see_count for p in ref.world.players]
+
+
+def test_what_a_trainer_coach_or_monitor_sends_may_show_but_its_done():
+    server, _players, trainer, mon, _log = _game(Ahead, 1)
+    for s, data, changed in ((trainer, b"(look)\0", True), (trainer, b"(done)\0", False),
+                             (mon, b"(compression 1)\0", True), (mon, b"(done)\0", False)):
+        server.world.see_changed = False
+        server._execute(s, data)
+        assert server.world.see_changed == changed, (s.kind, data)
 
 
 def test_every_player_command_is_classed():
