@@ -262,7 +262,6 @@ class Server:
         self._open_player(p, addr, head, [b"(ok synch_see)\0"] if p.version >= 18 else [])
 
     def _open_player(self, p, addr, head: bytes, tail: list[bytes]) -> None:
-        self.world.see_changed = True  # on the pitch now, even if its socket fails to open
         s = self._new_session("player", p, addr, p.version)
         self.player_sessions[p.index] = s
         self._rebuild_active()
@@ -582,15 +581,11 @@ class Server:
         """One timed event of a cycle: a non-synch visual tick or the synch-see moment, its see
         noise drawn from ``rng`` (default ``World.rng_see``)."""
         world = self.world
-        synch = ev == "synch_see"
         if rng is None:
             rng = world.rng_see
-        counts = see_timing.sees_due(self.active_players, 0 if synch else 1, 1 if synch else 0)
-        for s, n in zip(self.active, counts):
-            if n:
-                s.send(see.see_message(world, s.obj, rng))
-        if synch:
-            self.send_see_global()
+        for s, is_see in see_timing.sees_of_event(ev, self.active, self.active_players,
+                                                  self._thinking_coaches()):
+            s.send(see.see_message(world, s.obj, rng) if is_see else s.obj.see_global(world))
 
     # ------------------------------------------------------------------ sees composed ahead
 

@@ -20,8 +20,9 @@ NOT_NULL = b"(warning message_not_null_terminated)\0"
 DONE = b"(done)\0"
 _CACHE: dict[bytes, tuple[tuple, bool, bool]] = {}
 """Per datagram content: the (handler, command) pairs to run (commands with a handler and only
-finite numbers), whether a syntax error follows them, and whether they are all ``UNSEEN``.  Agents repeat the same commands and
-parse results are immutable, so a repeated datagram is neither parsed nor checked again."""
+finite numbers), whether a syntax error follows them, and whether they are all ``UNSEEN``.
+Agents repeat the same commands and parse results are immutable, so a repeated datagram is
+neither parsed nor checked again."""
 _CACHE_SIZE = 4096
 _CACHE_MAX_LEN = 256
 """Only short datagrams are memoised (agents' commands are far shorter): junk of up to 8 KB must

@@ -25,8 +25,8 @@ A faithful re-implementation of rcssserver 19's ``VisualSenderPlayerV1..V18`` wi
 ``rng`` is a ``random.Random``, or anything with its ``random`` and ``gauss`` (the core passes
 ``world.rng_see``, or server.see_ahead's recorder of ``world.rng_see_late``).  The observer's
 view mode is read from ``Player.view_width/view_quality/synch_see``; ``server.see_timing`` says
-when a see is due.  Everything is computed from the committed state of the last step (``x, y, vx, vy, body,
-neck``); view width and quality are those in force when the message is built.
+when a see is due.  Everything is computed from the committed state of the last step (``x, y,
+vx, vy, body, neck``); view width and quality are those in force when the message is built.
 """
 
 from __future__ import annotations

@@ -85,7 +85,7 @@ class Twin:
 class SeesAhead:
     """The sees of one think phase's post-think ``events`` for ``sessions`` (the active player
     sessions, whose players are ``players``) and the eye-on ``coaches``, in the order
-    ``Server.event`` sends them.
+    ``Server.event`` sends them (``see_timing.sees_of_event``).
 
     ``compose()`` composes them; ``due()`` returns them as (session, datagram) pairs when they
     are to be sent (the see counters then move on); ``drop()`` gives them up."""
@@ -101,11 +101,7 @@ class SeesAhead:
         items: list[tuple[Any, bool]] = []  # (session, a see: True / a see_global: False)
         try:
             for ev in events:  # the counters move as Server.event moves them, then go back
-                synch = ev == "synch_see"
-                due = see_timing.sees_due(players, 0 if synch else 1, 1 if synch else 0)
-                items += [(s, True) for s, n in zip(sessions, due) if n]
-                if synch:
-                    items += [(s, False) for s in coaches]
+                items += see_timing.sees_of_event(ev, sessions, players, coaches)
             self.counts = [p.see_count for p in players]
         finally:
             for p, c in zip(players, before):

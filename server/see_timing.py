@@ -132,6 +132,20 @@ def sees_due(players: Sequence[Any], ticks: int, synch_ticks: int) -> list[int]:
     return out
 
 
+def sees_of_event(ev: str, sessions: Sequence[Any], players: Sequence[Any],
+                   coaches: Sequence[Any]) -> list[tuple[Any, bool]]:
+    """Who is sent what at one visual event (a ``"tick"`` or ``"synch_see"``): (session, True)
+    for a player's see, (session, False) for an eye-on coach's see_global (at synch see only),
+    in sending order; ``sessions`` are the players' sessions, ``players`` their players, whose
+    see counters move on (``sees_due``)."""
+    synch = ev == "synch_see"
+    due = sees_due(players, 0 if synch else 1, 1 if synch else 0)
+    out = [(s, True) for s, n in zip(sessions, due) if n]
+    if synch:
+        out += [(s, False) for s in coaches]
+    return out
+
+
 def _timer_events(sp: Any, periods: int) -> list[tuple[float, str]]:
     """rcssserver's SyncTimer/StandardTimer loop for ``periods`` lcm periods, as (abs ms, event)."""
     sim = sp.simulator_step

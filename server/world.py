@@ -248,8 +248,9 @@ class World:
     (all derived from ``seed``): ``rng_move`` (movement noise), ``rng_action`` (turn/kick/tackle/
     catch noise and success draws), ``rng_order`` (per-cycle shuffles), ``rng_see`` (see noise and
     optional fields), ``rng_see_late`` (the same for the sees of the visual ticks after a
-    synchronous think, which are composed ahead: server.see_ahead), ``rng_hear`` (which message a listener hears), ``rng_referee`` (referee
-    placements, e.g. keepaway resets), ``rng_collide`` (separation of coincident objects).
+    synchronous think, which are composed ahead: server.see_ahead), ``rng_hear`` (which
+    message a listener hears), ``rng_referee`` (referee placements, e.g. keepaway resets),
+    ``rng_collide`` (separation of coincident objects).
     All are re-seeded at the first kick-off (``change_play_mode`` out of before_kick_off).
     """
 
@@ -292,8 +293,8 @@ class World:
         self.see_changed = False
         """Set by a command that a see could show before the next step (any datagram but those
         of the player commands of ``server.commands.UNSEEN`` and a trainer's, coach's or
-        monitor's bare ``(done)``) and by a player coming on: the sees composed ahead of the
-        think phase are then given up (server.see_ahead)."""
+        monitor's bare ``(done)``) and by a player coming or going (``refresh_on_pitch``): the
+        sees composed ahead of the think phase are then given up (server.see_ahead)."""
         self._seed_generators("start")
         for p in self.players:  # rcssserver's Player constructor: full body even off the pitch
             self.recover(p)
@@ -310,8 +311,10 @@ class World:
         return self._kicked_off
 
     def refresh_on_pitch(self) -> None:
-        """Rebuild ``on_pitch`` from the slots (a player was enabled or disabled)."""
+        """Rebuild ``on_pitch`` from the slots (a player was enabled or disabled: sees show
+        another set of players, ``see_changed``)."""
         self.on_pitch = [p for p in self.players if p.enabled]
+        self.see_changed = True
 
     def player(self, side: str, unum: int) -> Player:
         """The slot of player ``unum`` (1..11) of side 'l'/'r'."""

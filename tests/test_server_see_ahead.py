@@ -17,6 +17,8 @@ from server.see_ahead import Twin
 from server.world import World
 from server.trainer import accept_trainer
 
+from .test_determinism import _Loop
+
 # Player commands no see shows before the step (most of them, so that many think phases keep
 # their sees), then those that drop them
 UNSEEN_CMDS = [b"(dash 60)", b"(dash 40 30)", b"(turn 20)", b"(turn_neck 15)", b"(turn_neck -30)",
@@ -78,11 +80,6 @@ def _game(cls: type, seed: int):
                      game_logging=False, text_logging=False, half_time=-1, coach=True).items():
         sp.set(k, v)
     server = cls(sp, PlayerParam(), seed=seed)
-
-    class _Loop:  # synch_cycle's timers are not needed in process
-        def call_later(self, *_a): return None
-        def call_at(self, *_a): return None
-        def time(self): return 0.0
 
     server.loop = _Loop()
     log: dict[str, list[bytes]] = {}  # per client: the order between clients is not kept
