@@ -2,14 +2,14 @@
 
 Run: .venv/bin/python bench/bench_protocol.py   (about 10 s)
 
-The messages come from the real rcssserver 19 captures in /work/shared/conformance: the largest
-captured see (a v15 player before kick-off), and a ~1.5 KB see assembled from captured objects
-(every flag of that see, the ball and captured player entries: about what a player sees of a
-full game): without players' marks, with ``k`` marks (kicked last cycle, common in keepaway) and
-with ``t`` marks (tackling, rare: they take a second decoding pass).  The naive reference is a plain regular-expression tokenizer building nested lists,
-measured in the same run.  Figures are the best of 7 repeats in CPU time of this process
-(``time.process_time``), which other load on the shared cores affects much less than wall time;
-the load average is printed first.
+The messages come from the real rcssserver 19 captures (the conformance directory beside the
+repository): the largest captured see (a v15 player before kick-off), and a ~1.5 KB see assembled
+from captured objects (every flag of that see, the ball and captured player entries: about what a
+player sees of a full game): without players' marks, with ``k`` marks (kicked last cycle, common in
+keepaway) and with ``t`` marks (tackling, rare: they take a second decoding pass).  The naive
+reference is a plain regular-expression tokenizer building nested lists, measured in the same run.
+Figures are the best of 7 repeats in CPU time of this process (``time.process_time``), which other
+load on the shared cores affects much less than wall time; the load average is printed first.
 """
 
 from __future__ import annotations

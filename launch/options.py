@@ -1,4 +1,4 @@
-"""The command line of ``python -m launch`` (DESIGN.md) and the run's config.toml.
+"""The command line of ``python -m launch`` and the run's config.toml.
 
 Defaults are the paper's main limited-vision setting (section 5.3.1): 3 learning keepers against
 2 Hand-coded-T takers in a 20 m x 20 m region, synchronous mode, the server's default 90-degree
@@ -28,7 +28,7 @@ LAUNCHER_SERVER_PARAMS = {
     "synch_offset": "80",
 }
 """What keepaway.sh passes to rcssserver besides ports, logging and the referee choice
-(keepaway-players.md 12.1)."""
+(keepaway 0.6 ``keepaway.sh``)."""
 
 
 def keeper_policy(name: str) -> str:

@@ -1,4 +1,4 @@
-"""Command-line options shared by the keeper and taker programs (DESIGN.md)."""
+"""Command-line options shared by the keeper and taker programs."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ def base_parser(prog: str, team: str, description: str) -> argparse.ArgumentPars
                          "90 degrees every 150 ms; v18+ gets rcssserver's synchronous see, 120 "
                          "degrees every 2 cycles)")
     ap.add_argument("--hold", choices=HOLD_MODES, default="code",
-                    help="HoldBall: code = the original holdBall (keepaway-players.md 6.1, "
+                    help="HoldBall: code = the original holdBall (BasicPlayer.cc, "
                          "default); code60 = the same, the ball moved at most 60 degrees round "
                          "the body per kick; ring = the best of 18 spots round the body")
     ap.add_argument("--confidence", choices=sorted(RULES), default="paper",

@@ -233,7 +233,8 @@ class Client:
                     wm.on_referee(parts[2])
                 elif parts[1] == "coach":
                     # The trainer's say (our coach's reset); the original UvA parser treats
-                    # any trainer message as an episode reset (keepaway-players.md 2.5).
+                    # any trainer message as an episode reset (keepaway 0.6 ``SenseHandler.cc``
+                    # ``analyzeTrainerMessage``).
                     wm.reset_episode()
         elif text.startswith("(server_param"):
             try:

@@ -1,8 +1,8 @@
 """How much a player trusts what it saw some cycles ago.
 
 Paper (section 5.3.1): confidence 1.0 when seen, x0.99 per unseen cycle, unreliable below 0.5.
-Original code (keepaway-players.md 10.1): 1 - age/100, players usable from 0.88, ball from 0.90.
-The paper's rule is the default; ``--confidence code`` selects the code's.
+Original code (keepaway 0.6 ``Objects.cc``, ``PlayerSettings.cc``): 1 - age/100, players usable from
+0.88, ball from 0.90. The paper's rule is the default; ``--confidence code`` selects the code's.
 """
 
 from __future__ import annotations

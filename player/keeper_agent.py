@@ -1,4 +1,5 @@
-"""The keeper's decision loop (keepaway-players.md sections 3 and 5; paper section 3.1).
+"""The keeper's decision loop (paper section 3.1; ``KeepawayPlayer::keeper`` and ``keeperWithBall``
+in keepaway 0.6 ``player/KeepawayPlayer.cc``).
 
 Per cycle: close the episode if the referee reset the field; search for a lost ball; with the
 ball, make the SMDP choice (Hold or PassK_k) through the policy; without it, Receive: GoToBall if

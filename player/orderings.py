@@ -1,8 +1,8 @@
 """K1..Kn and T1..Tm as the keepers see them, and the state vector built from them.
 
 K1 is the usable keeper closest to the ball; the keepers are sorted by distance to K1, the takers
-too (keepaway-players.md section 4).  The state is "not computable" when K1 is not a teammate or
-any keeper or taker is unreliable.
+too (keepaway 0.6 ``WorldModelKeepaway.cc`` ``keeperStateVars``).  The state is "not computable"
+when K1 is not a teammate or any keeper or taker is unreliable.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""The low-level skills beneath the keepaway options (paper section 3; keepaway-players.md 6).
+"""The low-level skills beneath the keepaway options (paper section 3; keepaway 0.6
+``player/BasicPlayer.cc``, ``WorldModel*.cc``).
 
 Each skill writes at most one main action (and maybe a neck turn) into an :class:`Actions`.
 They plan with the world model's estimates and the server's motion model.
@@ -254,7 +255,7 @@ class Skills:
             self.hold_ball_code(act, ratio)
 
     def hold_angle(self) -> float:
-        """holdBall's ball direction relative to my body (keepaway-players.md 6.1).
+        """holdBall's ball direction relative to my body (``BasicPlayer::holdBall``).
 
         With the opponent nearest the ball within HOLD_DANGER metres: 45 degrees off the line
         from it through me, on the side away from where its body points; else straight ahead.
@@ -270,7 +271,7 @@ class Skills:
         return norm_angle(away + side * HOLD_OFF_LINE - wm.body)
 
     def hold_ball_code(self, act: Actions, ratio: float = 0.7, max_step: float = 180.0) -> None:
-        """HoldBall as the original holdBall(ratio) (keepaway-players.md 6.1).
+        """HoldBall as the original holdBall(ratio) (keepaway 0.6 ``BasicPlayer.cc``).
 
         If the ball already lies near its spot, turn towards the opponent goal when the ball
         stays kickable through the turn; otherwise kick it to the spot (kickBallCloseToBody;

@@ -62,8 +62,9 @@ class TakerAgent:
         return act
 
     def _mate_has_ball(self, dist: float, nearest: Mobile | None) -> bool:
-        """Rule 4 of keepaway-players.md 7.1: the player of either team nearest the ball is another
-        taker (``nearest``, None = me, ``dist`` from the ball), within kickable distance of it."""
+        """Rule 4 of ``KeepawayPlayer::taker`` (keepaway 0.6): the player of either team nearest the
+        ball is another taker (``nearest``, None = me, ``dist`` from the ball), within kickable
+        distance of it."""
         if nearest is None or dist >= self.wm.p.kickable_area:
             return False
         ball = self.wm.ball.pos

@@ -3,9 +3,10 @@
 Positions are complex numbers in rcssserver's world frame (no mirroring for the right side: the
 keepaway region is centred on the origin).  Each cycle the model first rolls every object forward
 with the server's motion model (and the player's own last commands), then corrects it with what
-sense_body and see report.  Distances in a see are quantised (spec 5.4); an observation is used as
-the feasible set it stands for: a prediction that lies inside that set is kept, one outside is
-moved to its nearest point (or replaced when far off).
+sense_body and see report.  Distances in a see are quantised (rcssserver
+``src/visualsenderplayer.cpp``); an observation is used as the feasible set it stands for: a
+prediction that lies inside that set is kept, one outside is moved to its nearest point (or replaced
+when far off).
 """
 
 from __future__ import annotations
@@ -328,7 +329,8 @@ class WorldModel:
             self.play_on = True
 
     def reset_episode(self) -> None:
-        """Everything was moved by the referee: forget it (keepaway-players.md 2.5)."""
+        """Everything was moved by the referee: forget it (keepaway 0.6
+        ``WorldModel::resetEpisode``)."""
         self.new_episode = True
         self.ball.seen = NEVER
         self.ball.vel = 0j

@@ -1,4 +1,5 @@
-"""Trainer (offline coach, port 6001) and online coach (port 6002) commands (spec 9.2, 9.3).
+"""Trainer (offline coach, port 6001) and online coach (port 6002) commands (rcssserver
+``src/coach.cpp``).
 
 Typed commands with ``wire()`` for coach clients, and :func:`parse_coach_command` for their
 well-formed shapes.  rcssserver reads these with ``sscanf`` and is more lenient (it accepts

@@ -1,4 +1,5 @@
-"""Typed ``fullstate`` (v8+ players with ``fullstate_l``/``fullstate_r`` on; spec 5.6).
+"""Typed ``fullstate`` (v8+ players with ``fullstate_l``/``fullstate_r`` on; rcssserver
+``src/fullstatesender.cpp``).
 
 ``(fullstate T (pmode M) (vmode Q W) (count ...) (arm ...) (score OUR THEIR) ((b) X Y VX VY)
 ((p SIDE UNUM [g] TYPE) X Y VX VY BODY NECK [PDIST PDIR] [(focus_point D DIR)] (stamina S E R [C])

@@ -1,4 +1,5 @@
-"""The pitch and its landmarks as rcssserver 19 defines them (spec section 6).
+"""The pitch and its landmarks as rcssserver 19 defines them (``src/landmarkreader.cpp``
+``loadDefaults``, ``src/field.cpp``).
 
 ``FLAGS`` lists every flag and goal in the order they appear in ``see`` messages, with the
 short name used by v6+ clients (``f c t``), the long name of v1-v5 clients (``flag c t``), the

@@ -7,10 +7,10 @@ and returns the typed message (see, sense_body and the parameter messages includ
 kind it does not model, the generic S-expression list; it raises only
 :class:`~protocol.sexp.ProtocolError`.
 
-``hear`` forms (spec 5.5, 9.2) are one table, :data:`HEAR_FORMS`: a regular expression to read
-the part after ``(hear`` and a template to write it, keyed by the form name stored in
-:attr:`Hear.form`.  Say texts may contain parentheses (players' says allow them), so hear is
-read with these patterns, not with the S-expression parser.
+``hear`` forms (rcssserver ``src/serializerplayerstd*.cpp``, ``src/serializercoachstd*.cpp``) are
+one table, :data:`HEAR_FORMS`: a regular expression to read the part after ``(hear`` and a template
+to write it, keyed by the form name stored in :attr:`Hear.form`.  Say texts may contain parentheses
+(players' says allow them), so hear is read with these patterns, not with the S-expression parser.
 """
 
 from __future__ import annotations

@@ -1,5 +1,6 @@
-"""Monitor protocol (spec 11): the ``show`` message (v3/v4/v5 text monitors and ULG game logs),
-board messages ``(msg T B "TEXT")`` and the monitor commands.
+"""Monitor protocol (rcssserver ``src/dispsender.cpp``, ``src/serializermonitor.cpp``): the ``show``
+message (v3/v4/v5 text monitors and ULG game logs), board messages ``(msg T B "TEXT")`` and the
+monitor commands.
 
 Version differences are data: :data:`SHOW_VERSIONS` says, per monitor version, whether the
 stamina capacity, the ``(fp ...)`` focus item and the 12th count are present.  Game logs use

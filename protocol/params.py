@@ -14,9 +14,9 @@ Overrides use rcssserver's syntax, on the command line (``server::synch_mode=tru
 name or a value of the wrong kind raises :class:`ParamError`.
 
 Heterogeneous player types are generated exactly as rcssserver does (std::mt19937 seeded with
-``player::random_seed``, libstdc++'s uniform_real_distribution), so a given seed gives the same
-18 types as the real server.  Type 0 is always the default type derived from the server
-parameters; keepaway mode assigns type 0 to every player (spec 8.7).
+``player::random_seed``, libstdc++'s uniform_real_distribution), so a given seed gives the same 18
+types as the real server.  Type 0 is always the default type derived from the server parameters;
+keepaway mode assigns type 0 to every player (rcssserver's keepaway kick-off skips type assignment).
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""What each player command does to the world, with rcssserver's clamping (spec 3.2).
+"""What each player command does to the world, with rcssserver's clamping (rcssserver
+``src/player.cpp``, ``src/leg.cpp``).
 
 Arguments arrive already parsed (numbers in degrees / power units).  Main actions honour the
 one-per-cycle rule through ``Player.main_action``.  Functions return a reply datagram text
@@ -241,7 +242,7 @@ def tackle(world: World, p: Player, arg: float, foul: bool = False) -> None:
 
 
 def catch(world: World, p: Player, direction: float) -> None:
-    """Goalie catch with the heterogeneous catch box (spec 3.2, catch)."""
+    """Goalie catch with the heterogeneous catch box (``Player::goalieCatch``)."""
     if p.main_action:
         return
     sp = world.sp

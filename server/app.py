@@ -1,7 +1,8 @@
 """The server: sessions, routing of datagrams, and what happens around each simulation step.
 
-``Server(sp, pp, seed, host)``; ``await server.start()`` binds the ports and prints the ready
-line; ``server.clock`` (server.clock) drives the cycles.  One cycle (spec 4.2, 10):
+``Server(sp, pp, seed, host)``; ``await server.start()`` binds the ports and prints the ready line;
+``server.clock`` (server.clock) drives the cycles.  One cycle (rcssserver ``Stadium::step``,
+``src/stdtimer.cpp``, ``src/synctimer.cpp``):
 
     buffered commands (synchronous mode, in a fixed order) -> visual ticks due before the step
     -> physics step -> monitors / game log -> state bits reset -> referee messages ->
@@ -181,7 +182,8 @@ class Server:
         return False
 
     def _undedicated(self, s: Session, data: bytes) -> None:
-        """A known client writing to the well-known port (spec 1.1), within its budget."""
+        """A known client writing to the well-known port (rcssserver ``src/remoteclient.cpp``),
+        within its budget."""
         dedicated = s.version >= 8.0 if s.kind != "monitor" else s.version >= 2
         if dedicated:
             s.count += 1

@@ -1,4 +1,4 @@
-"""``sense_body`` in each protocol version's format (spec 5.1, rcssserver ``bodysender.cpp``).
+"""``sense_body`` in each protocol version's format (rcssserver ``src/bodysender.cpp``).
 
 ``sense_body_message(world, p)`` builds the datagram (with NUL).  Collision bits are cleared by
 the caller after the periodic sense_body, as rcssserver does in ``doSendSenseBody``.

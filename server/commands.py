@@ -1,4 +1,5 @@
-"""Player command datagrams and their answers (spec 3.1).
+"""Player command datagrams and their answers (rcssserver ``src/player_command_parser.ypp``,
+``src/player.cpp``).
 
 ``execute(world, p, data)`` parses one datagram with ``protocol.commands.parse_commands``
 (rcssserver's lexer and grammar) and runs the commands left to right; the commands before a

@@ -1,4 +1,4 @@
-"""``fullstate_message(world, player) -> bytes`` (spec 5.6; rcssserver ``src/fullstatesender.cpp``).
+"""``fullstate_message(world, player) -> bytes`` (rcssserver ``src/fullstatesender.cpp``).
 
 Sent right after sense_body to players of the sides with ``server::fullstate_l`` /
 ``fullstate_r`` on (the core decides who gets one; clients before v5 get nothing: ``None``).

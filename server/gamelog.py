@@ -1,5 +1,5 @@
 """Game logs: the ``.rcg`` (text ULG4/5/6) that rcssmonitor and soccerwindow2 replay, and the
-``.rcl`` text log, as rcssserver 19 writes them (spec 11.3, 11.4).
+``.rcl`` text log, as rcssserver 19 writes them (``src/logger.cpp``).
 
 Both are plain buffered files (no per-cycle flush or fsync).  ``close(world)`` completes and
 renames them; the server calls it on a clean exit and from its SIGTERM/SIGINT handler, so a

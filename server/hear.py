@@ -1,4 +1,4 @@
-"""The aural sensor: what each player hears (spec 5.5; rcssserver ``src/audio.cpp``).
+"""The aural sensor: what each player hears (rcssserver ``src/audio.cpp``).
 
 How the core uses it:
 

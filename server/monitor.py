@@ -1,5 +1,5 @@
-"""Monitors on the player port (spec 11.1-11.2): ``(dispinit version 3|4|5)``, the per-cycle
-``show`` message and the commands a monitor sends.
+"""Monitors on the player port (rcssserver ``src/monitor.cpp``, ``src/dispsender.cpp``):
+``(dispinit version 3|4|5)``, the per-cycle ``show`` message and the commands a monitor sends.
 
 How ``server.network`` uses it:
 

@@ -1,5 +1,5 @@
-"""UDP endpoints and client sessions (spec 1.1-1.4): the three well-known ports and one
-connected socket per accepted client, on uvloop datagram endpoints.
+"""UDP endpoints and client sessions (rcssserver ``Stadium::init``, ``src/remoteclient.cpp``): the
+three well-known ports and one connected socket per accepted client, on uvloop datagram endpoints.
 
 Calls into other modules (the contract, kept here in one place):
 

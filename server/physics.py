@@ -1,7 +1,7 @@
-"""One simulation step, as rcssserver's ``Stadium::step`` does it (spec section 4).
+"""One simulation step, as rcssserver's ``Stadium::step`` does it (``src/stadium.cpp``).
 
-``step(world)`` runs items 1-4 of spec 4.2 (pending dashes, command-flag reset, movement with
-noise, collisions, the caught ball, referees, stamina); the caller then sends monitor shows and
+``step(world)`` runs items 1-4 of ``Stadium::step`` (pending dashes, command-flag reset, movement
+with noise, collisions, the caught ball, referees, stamina); the caller then sends monitor shows and
 calls ``end_step(world)`` (item 6: per-cycle state bits).  Vector arithmetic follows rcssserver's
 ``PVector`` operation by operation (``r = sqrt(x*x + y*y)``, ``th = atan2``) so that a noise-free
 run reproduces its values to the last printed digit.
@@ -31,7 +31,7 @@ STOPPED_MODES = frozenset((
     "foul_charge_l", "foul_charge_r", "foul_push_l", "foul_push_r", "back_pass_l", "back_pass_r",
     "free_kick_fault_l", "free_kick_fault_r", "catch_fault_l", "catch_fault_r",
 ))
-"""Play modes in which objects move but time stands still (spec 4.2, item 3)."""
+"""Play modes in which objects move but time stands still (``Stadium::step``, item 3)."""
 
 
 def norm_deg(a: float) -> float:
@@ -64,7 +64,7 @@ def ball_kickable(world: World, p: Player) -> bool:
 
 
 def step(world: World) -> None:
-    """Advance the world by one cycle (spec 4.2 items 1-4)."""
+    """Advance the world by one cycle (``Stadium::step`` items 1-4)."""
     sp = world.sp
     world.refresh_on_pitch()  # insurance: a stale list would leave a player out of the step
     players = [p for p in world.players if p.version]  # slots never taken hold no state
@@ -122,7 +122,8 @@ def step(world: World) -> None:
 
 
 def end_step(world: World) -> None:
-    """Clear the per-cycle state bits after monitors and logs have seen them (spec 4.2, 6)."""
+    """Clear the per-cycle state bits after monitors and logs have seen them (``Stadium::step``,
+    item 6)."""
     keep0 = STATE_STAND | STATE_GOALIE | STATE_DISCARD | STATE_YELLOW_CARD | STATE_RED_CARD
     for p in world.players:
         if not p.state:
@@ -143,7 +144,7 @@ def _analyse(world: World) -> None:
 
 
 def _apply_dash(world: World, p: Player) -> None:
-    """Leg model of ``Player::applyDashEffect`` (spec 3.2, dash)."""
+    """Leg model of ``Player::applyDashEffect`` (``src/player.cpp``, ``src/leg.cpp``)."""
     pt = p.ptype
     p.dash_count += 1
     lp = p.dash_lp
@@ -656,7 +657,8 @@ def _pair_positions(world: World, a, sa: float, b, sb: float, acc: dict) -> None
 
 
 def _update_bodies(players: list, sp) -> None:
-    """``Player::updateStamina`` (spec 4.5) and the hear capacities, for each enabled player."""
+    """``Player::updateStamina`` (``src/player.cpp``) and the hear capacities, for each enabled
+    player."""
     smax = sp.stamina_max
     recover_thr = sp.recover_dec_thr * smax
     recover_min = sp.recover_min

@@ -1,6 +1,7 @@
-"""Player connection rules: ``(init ...)`` and ``(reconnect ...)`` parsing, team and uniform
-number assignment, with rcssserver's error strings (spec 1.3, 1.4).  No sockets here: the
-network layer calls these and sends the result.
+"""Player connection rules: ``(init ...)`` and ``(reconnect ...)`` parsing, team and uniform number
+assignment, with rcssserver's error strings (rcssserver ``Stadium::parsePlayerInit``,
+``Team::newPlayer``, ``Stadium::reconnectPlayer``).  No sockets here: the network layer calls these
+and sends the result.
 """
 
 from __future__ import annotations
@@ -64,7 +65,7 @@ def parse_init(text: str) -> tuple[str, float, bool]:
 
 
 def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
-    """Register a new player: side by team order, unum = team size + 1 (spec 1.3)."""
+    """Register a new player: side by team order, unum = team size + 1 (``Team::newPlayer``)."""
     sp = world.sp
     if team in (sp.fixed_teamname_l, sp.fixed_teamname_r) and team:
         raise InitError("(error conflict_with_fixed_teamname)")
@@ -187,7 +188,7 @@ def parse_reconnect(text: str) -> tuple[str, int]:
 
 
 def reconnect_player(world: World, team: str, unum: int) -> Player:
-    """``(reconnect TEAM UNUM)``: re-enable that slot of a registered team (spec 1.4)."""
+    """``(reconnect TEAM UNUM)``: re-enable that slot of a registered team (``src/stadium.cpp``)."""
     if world.play_mode == "play_on":
         raise InitError("(error cannot_reconnect_while_playon)")
     side = world.side_of(team)

@@ -1,4 +1,5 @@
-"""The player's visual sensor: ``see_message(world, player, rng) -> bytes`` (spec 5.2-5.4).
+"""The player's visual sensor: ``see_message(world, player, rng) -> bytes`` (rcssserver
+``src/visualsenderplayer.cpp``).
 
 A faithful re-implementation of rcssserver 19's ``VisualSenderPlayerV1..V18`` with the default
 ``QuantizeObservation`` noise model (and ``GaussianObservation`` after ``(gaussian_see)``):

@@ -1,5 +1,5 @@
 """View modes and when a player's ``see`` is due (``Player::change_view``, ``Player::synch_see``,
-``src/stdtimer.cpp``, ``src/synctimer.cpp``; spec 5.3 and 10).
+``src/stdtimer.cpp``, ``src/synctimer.cpp`` of rcssserver).
 
 How the core uses this module:
 

@@ -12,7 +12,7 @@ network layer uses it:
 * Every cycle (after the step) for each session with ``eye`` on: ``session.see_global(world)``.
 * ``session.done``: ``(done)`` received since the last step (synchronous mode; clear it at
   each step).  In synchronous mode the server sends ``(think)`` to the trainer and to online
-  coaches only while their ``eye`` is on (spec 10.2).
+  coaches only while their ``eye`` is on (rcssserver ``src/synctimer.cpp``).
 * Audio for a session: ``hear_referee`` / ``hear_player`` / ``hear_coach`` return the datagram
   to send or ``None`` (trainer: only with ``ear`` on).
 
@@ -238,7 +238,8 @@ def _changed_players(world: "World", side: str) -> list[bytes]:
 
 
 def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) -> str:
-    """Goals, ball and players as both coaches see them (spec 9.4), without the header."""
+    """Goals, ball and players as both coaches see them (rcssserver ``src/visualsendercoach.cpp``),
+    without the header."""
     b = world.ball
     g = fmt_num
     if version >= 7:
@@ -469,7 +470,8 @@ def do_move(world: "World", text: str) -> str:
 
 
 def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Trainer | None, list[bytes]]:
-    """A datagram on the trainer port from an address without a session (spec 9.1)."""
+    """A datagram on the trainer port from an address without a session (rcssserver
+    ``src/coach.cpp``)."""
     sp = world.sp
     if not (sp.coach or sp.coach_w_referee):
         return None, [_msg("(error connected_offline_coach_without_coach_mode)")]
@@ -588,7 +590,7 @@ class OnlineCoach(_Session):
 
 def accept_online_coach(world: "World", data: bytes,
                         coaches: Iterable[OnlineCoach]) -> tuple[OnlineCoach | None, list[bytes]]:
-    """A datagram on the online-coach port from a new address (spec 9.3)."""
+    """A datagram on the online-coach port from a new address (rcssserver ``src/coach.cpp``)."""
     text, _ = datagram_text(data)
     text = text.rstrip("\n")
     if not text.startswith("(init"):

@@ -1,6 +1,6 @@
 """The simulated world: plain ``__slots__`` classes that every server module reads and writes.
 
-Conventions (those of rcssserver, spec section 4.1):
+Conventions (those of rcssserver, ``src/object.h``, ``src/utility.h``):
 
 * Units: metres, metres per cycle, metres per cycle squared; angles in **degrees**.
 * World frame: origin at the centre spot, +x towards the right team's goal (x = +52.5), +y towards
@@ -71,7 +71,8 @@ PLAY_MODES: tuple[str, ...] = (
     "penalty_ready_r", "penalty_taken_l", "penalty_taken_r", "penalty_miss_l", "penalty_miss_r",
     "penalty_score_l", "penalty_score_r", "illegal_defense_l", "illegal_defense_r",
 )
-"""Play-mode strings; the index is the id used by monitors ``(pm N)`` (spec 7.1)."""
+"""Play-mode strings; the index is the id used by monitors ``(pm N)`` (rcssserver ``src/types.h``
+``PlayMode``)."""
 PLAY_MODE_ID: dict[str, int] = {m: i for i, m in enumerate(PLAY_MODES) if m}
 
 

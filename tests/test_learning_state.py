@@ -1,4 +1,5 @@
-"""State variables and tile widths (keepaway-players.md section 8)."""
+"""State variables and tile widths (paper section 3.1; keepaway 0.6 ``WorldModelKeepaway.cc``
+``keeperStateVars``)."""
 
 import math
 

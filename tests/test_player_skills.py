@@ -1,15 +1,16 @@
 """Skills on scripted situations.
 
-* PassBall: the kicks PassBall issues, applied with rcssserver's kick rules (written out here
-  from the protocol spec, noise off), send the ball past the receiver within kickable range at
-  about the pass end speed, from several ball spots and for receivers in several directions.
+* PassBall: the kicks PassBall issues, applied with rcssserver's kick rules (written out here from
+  rcssserver's ``src/player.cpp``, noise off), send the ball past the receiver within kickable range
+  at about the pass end speed, from several ball spots and for receivers in several directions.
 * HoldBall: one keeper holding against one charging taker on our server, episodes run by the
   coach; the taker needs about 15 cycles to reach the ball, and episodes must last >= 30
   cycles on average (measured about 39 with the 6.1 HoldBall and with the ring, protocol 15),
   i.e. the keeper keeps the ball for 15+ cycles after the taker arrives.
 * HoldBall 6.1 geometry: the ball's spot 45 degrees off the taker-to-me line, on the side away
   from the taker's body direction; straight ahead with no taker near; the turn to the goal.
-* Hand-coded-T's "don't interfere" rule (keepaway-players.md 7.1, 4).
+* Hand-coded-T's "don't interfere" rule (rule 4 of ``KeepawayPlayer::taker``, keepaway 0.6
+  ``player/KeepawayPlayer.cc``).
 * The benchmark policies' choices on hand-made state vectors.
 """
 
@@ -49,7 +50,7 @@ def _world(ball_rel: complex, body: float = 0.0) -> WorldModel:
 
 
 def _apply_kick(wm: WorldModel, act: Actions) -> None:
-    """rcssserver's kick (spec 3.2) and ball step (4.3), noise off."""
+    """rcssserver's kick (``Player::kick``) and ball step (``MPObject::_inc``), noise off."""
     p = wm.p
     power, direction = act.kick
     rel = wm.ball.pos - wm.pos
@@ -174,8 +175,8 @@ def test_hold_ball_moves_the_ball_away_from_a_close_taker():
 
 @pytest.mark.parametrize("keeper_at, interferes", [(0.3 - 0.3j, True), (0.5 - 3.0j, False)])
 def test_taker_leaves_the_ball_to_a_fellow_taker_only_if_it_is_nearest_of_all(keeper_at, interferes):
-    """keepaway-players.md 7.1 rule 4: turn to the ball (don't interfere) only when the player of
-    either team nearest the ball is another taker within kickable range; else intercept."""
+    """Rule 4 of ``KeepawayPlayer::taker``: turn to the ball (don't interfere) only when the player
+    of either team nearest the ball is another taker within kickable range; else intercept."""
     wm = WorldModel(Params(), "takers", 2, 3, RULES["paper"])
     wm.unum, wm.time, wm.side = 1, 100, "r"
     wm.pos, wm.vel, wm.body, wm.neck = 0j, 0j, 90.0, 0.0

@@ -1,4 +1,5 @@
-"""The landmark table against spec section 6 and the captured see messages."""
+"""The landmark table against rcssserver's ``src/landmarkreader.cpp`` defaults and the captured see
+messages."""
 
 import re
 from pathlib import Path

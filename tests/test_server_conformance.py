@@ -1,11 +1,11 @@
 """Replay the real rcssserver 19's noise-free physics captures through our world and compare
 every see_global / sense_body / fullstate value to the printed precision.
 
-The captures (../shared/conformance/physics_norand*_v15.txt) record a trainer placing objects and
-players sending scripted commands in synchronous mode.  We apply the same inputs in the same
-order (player datagrams through ``server.commands.execute``, the trainer's through
-``server.trainer.Trainer``) and step whenever the captured server stepped (the first sensor
-message after a think phase).
+The captures (``physics_norand*_v15.txt`` in ``tests.shared.CONFORMANCE``) record a trainer placing
+objects and players sending scripted commands in synchronous mode.  We apply the same inputs in the
+same order (player datagrams through ``server.commands.execute``, the trainer's through
+``server.trainer.Trainer``) and step whenever the captured server stepped (the first sensor message
+after a think phase).
 """
 
 from __future__ import annotations

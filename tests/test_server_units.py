@@ -17,7 +17,8 @@ def _world(**params) -> World:
     return World(sp, pp, generate_player_types(sp, pp, 1), seed=3)
 
 
-# The default-state sense_body of each format, as captured from rcssserver 19 (spec 5.1).
+# The default-state sense_body of each format, as captured from rcssserver 19
+# (``src/bodysender.cpp``).
 SENSE_BODY_0 = {
     3: "(sense_body 0 (view_mode high normal) (stamina 8000 1) (speed 0) (kick 0) (dash 0) "
        "(turn 0) (say 0))",

@@ -1,4 +1,5 @@
-"""Keeper state variables (paper section 3.1, keepaway-players.md section 8).
+"""Keeper state variables (paper section 3.1; keepaway 0.6 ``WorldModelKeepaway.cc``
+``keeperStateVars``).
 
 The keeper with the ball describes the situation by distances and angles between K1 (the ball
 holder), its teammates K2..Kn (ordered by distance to K1), the takers T1..Tm (ordered by distance
@@ -129,7 +130,8 @@ def _cdiv(a: int, b: int) -> int:
 
 
 def _code_widths_full(n: int, m: int) -> list[float]:
-    """keeperStateRangesAndResolutions of the original code (keepaway-players.md section 8.1)."""
+    """keeperStateRangesAndResolutions of the original code (keepaway 0.6
+    ``WorldModelKeepaway.cc``)."""
     if n < 3 or m < 2:
         raise ValueError(f"the original code's tile widths need n >= 3 keepers and m >= 2 takers "
                          f"(got {n}v{m}); use --tile-widths paper")

@@ -4,12 +4,12 @@ Every state variable v gets `tilings` one-dimensional tilings of width widths[v]
 by j/tilings of a width; each (action a, variable v) pair indexes its tilings differently, so an
 action's feature set F_a holds n_vars * tilings active tiles (416 for 3v2).
 
-Hashing reproduces tiles2 exactly (keepaway-players.md section 9.3): quantise q = floor(x * T)
-with x = float32(s / width); tiling j's coordinate is q - ((q - j) mod T); the coordinates
-[c, j, a, v] are hashed by UNH with a table of 2048 words drawn from glibc rand() after srand(0);
-a "safe" collision table (check values, double-hash probing) gives each distinct tile its own
-slot, so distinct tiles never share a weight while the memory is not full. Original tiles2 weight
-files therefore map to the same slots.
+Hashing reproduces tiles2 exactly (Sutton's ``tiles2.cc`` in the UT keepaway learning code):
+quantise q = floor(x * T) with x = float32(s / width); tiling j's coordinate is q - ((q - j) mod T);
+the coordinates [c, j, a, v] are hashed by UNH with a table of 2048 words drawn from glibc rand()
+after srand(0); a "safe" collision table (check values, double-hash probing) gives each distinct
+tile its own slot, so distinct tiles never share a weight while the memory is not full. Original
+tiles2 weight files therefore map to the same slots.
 
 Speed: a tile's slot never changes once claimed, so the slots of one (variable, q) pair for all
 actions are memoised; a decision costs one quantisation and one gather, and the UNH hash runs

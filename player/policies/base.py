@@ -1,9 +1,10 @@
 """The keeper decision interface: what a policy sees of the SMDP and what it answers.
 
-A keeper calls its policy only on SMDP decision cycles, i.e. when it has the ball and its state
-is computable (paper section 3; keepaway-players.md section 5).  Actions: 0 = HoldBall for one
-cycle, a >= 1 = PassBall to K_{a+1} (K1 is the keeper with the ball, teammates ordered by distance
-to K1).  ``reward`` is the number of cycles since the previous decision (gamma = 1, SMDP).
+A keeper calls its policy only on SMDP decision cycles, i.e. when it has the ball and its state is
+computable (paper section 3; ``keeperWithBall`` in keepaway 0.6 ``KeepawayPlayer.cc``).
+Actions: 0 = HoldBall for one cycle, a >= 1 = PassBall to K_{a+1} (K1 is the keeper with the
+ball, teammates ordered by distance to K1).  ``reward`` is the number of cycles since the
+previous decision (gamma = 1, SMDP).
 """
 
 from __future__ import annotations
