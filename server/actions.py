@@ -4,7 +4,7 @@
 Arguments arrive already parsed (numbers in degrees / power units).  Main actions honour the
 one-per-cycle rule through ``Player.main_action``.  Functions return a reply datagram text
 (``"(warning ...)"`` / ``"(error ...)"``) when rcssserver answers, else ``None``.  Trainer
-placements are ``server.trainer``'s.
+placements are ``server.game_control``'s.
 """
 
 from __future__ import annotations

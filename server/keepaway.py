@@ -3,7 +3,7 @@
 
 The server registers one instance: ``world.referees.append(KeepawayReferee(world))``.  The
 core calls ``analyse(world)`` after every step; play-mode changes made through
-``server.trainer.set_play_mode`` call ``play_mode_changed(world, mode)`` (if a change bypasses
+``server.game_control.set_play_mode`` call ``play_mode_changed(world, mode)`` (if a change bypasses
 it, ``analyse`` notices the first play_on itself).  ``close(world)`` at shutdown closes the
 ``.kwy`` and renames a non-fixed ``incomplete.kwy`` as rcssserver does.
 """
@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyWriter, Region, start_layout
 from server.gamelog import rename_to_result
-from server.trainer import place_ball, set_play_mode
+from server.game_control import place_ball, set_play_mode
 
 if TYPE_CHECKING:  # pragma: no cover
     from server.world import World

@@ -21,8 +21,9 @@ from typing import TYPE_CHECKING
 
 from protocol.params import MONITOR_VERSION
 from server.see_math import quantize
-from server.trainer import (ball_pos_info, call_foul, datagram_text, do_move, drop_ball,
-                            kick_off, move_player, set_play_mode)
+from server.game_control import (ball_pos_info, call_foul, drop_ball, kick_off, move_player,
+                                 set_play_mode)
+from server.trainer import datagram_text, do_move
 from server.world import PLAY_MODE_ID
 
 if TYPE_CHECKING:  # pragma: no cover

@@ -12,14 +12,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from .trainer import drop_ball, set_play_mode
+from .game_control import SET_PLAYS, drop_ball, set_play_mode
 from .world import Player, World
-
-SET_PLAYS = frozenset((
-    "kick_off_l", "kick_off_r", "kick_in_l", "kick_in_r", "free_kick_l", "free_kick_r",
-    "corner_kick_l", "corner_kick_r", "indirect_free_kick_l", "indirect_free_kick_r",
-    "goal_kick_l", "goal_kick_r",
-))
 
 
 class SetPlayReferee:

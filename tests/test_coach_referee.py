@@ -4,7 +4,7 @@ from pathlib import Path
 
 from coach.rules import kwy_header, Region
 from server.keepaway import KeepawayReferee
-from server.trainer import set_play_mode
+from server.game_control import set_play_mode
 from tests.test_monitor_show import capture_world, keepaway_teams
 
 

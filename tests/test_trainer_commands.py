@@ -256,7 +256,7 @@ def test_trainer_move_separates_overlapping_players(trainer_world):
 def test_drop_ball_brings_players_back_into_the_field():
     """Stadium::placePlayersInField on a drop ball; the referee's drop (awardDropBall) also
     takes the ball out of a penalty area, a monitor's (Stadium::dropBall) does not."""
-    from server.trainer import drop_ball
+    from server.game_control import drop_ball
 
     w = make_world()
     spots = {("l", 1): (80.0, 10.0), ("l", 2): (0.0, -50.0), ("l", 3): (60.0, 45.0),
