@@ -3,7 +3,7 @@ kick-off need them.
 
 ``standard_referees(world)`` builds the list rcssserver would: none with ``coach`` on and
 ``coach_w_referee`` off (the trainer is the referee then); otherwise the set-play referee, the
-ball-stuck referee and, with ``keepaway`` on, the COACH engineer's keepaway referee.  Offside,
+ball-stuck referee and, with ``keepaway`` on, the keepaway referee (``server.keepaway``).  Offside,
 touch lines, goals, fouls, cards, half time and penalties of a full 11v11 game are not
 implemented (see docs/server.md).
 """
