@@ -8,7 +8,7 @@
    then ``(think)``, waits for the 5 ``(done)``s and repeats; nothing else.  Like the server
    (and rcssserver) it gives each client its own socket and waits on them with epoll, which is
    what the protocol asks of any server.  The same client process code talks to it.  It
-   sleeps in epoll for the (done)s, as issue 3 defines it.
+   sleeps in epoll for the (done)s.
 3. The busy floor: the same loop waiting as the server waits, by the server's own busy-wait
    policy (server.busywait), so that what the server gains by polling is not mistaken for
    less work of its own: polling helps a bare loop far more than it helps the server.

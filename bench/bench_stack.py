@@ -17,7 +17,7 @@ It also reads each process's CPU time from /proc over the measured window: micro
 cycle per process, which the machine's load inflates much less than the cycle rate.
 
     .venv/bin/python bench/bench_stack.py [--seconds 20]
-Target (issue 8): >= 1000 cycles/s and >= 20% of the floor on the 2-core machine.
+Target: >= 1000 cycles/s and >= 20% of the floor on the 2-core machine.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""bench/bench_server.py (issue 3's benchmark, in ``make bench``) runs end to end: a short run
+"""bench/bench_server.py (the server benchmark, in ``make bench``) runs end to end: a short run
 of every part (recording, interleaved slices, Python work alone) prints sane figures."""
 
 from __future__ import annotations

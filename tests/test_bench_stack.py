@@ -1,4 +1,4 @@
-"""bench/bench_stack.py (issue 8's benchmark, in ``make bench``) runs end to end: a short run
+"""bench/bench_stack.py (the stack benchmark, in ``make bench``) runs end to end: a short run
 measures the floor and the learning 3v2 stack and prints the figures of every process."""
 
 from __future__ import annotations

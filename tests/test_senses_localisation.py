@@ -1,4 +1,4 @@
-"""The issue's "done when": the project's world model localises from our see messages as
+"""The project's world model localises from our see messages as
 accurately as from rcssserver's.
 
 For each player of see_scene_v15.txt the capture's message stream is replayed into

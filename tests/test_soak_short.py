@@ -1,4 +1,4 @@
-"""The short form of the soak (issue 9) that CI runs: about 2.5 minutes of 3v2 learning in
+"""The short form of the soak that CI runs: about 2.5 minutes of 3v2 learning in
 synchronous mode with every fault injected once and hostile datagrams on every port."""
 
 from __future__ import annotations
