@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import math
 
+from protocol.angles import wrap_deg
+
 DEG = math.pi / 180.0
 RAD = 180.0 / math.pi
 
@@ -22,14 +24,8 @@ def angle_of(z: complex) -> float:
     return math.atan2(z.imag, z.real) * RAD
 
 
-def norm_angle(a: float) -> float:
-    """``a`` folded into (-180, 180]."""
-    a = math.fmod(a, 360.0)
-    if a > 180.0:
-        a -= 360.0
-    elif a <= -180.0:
-        a += 360.0
-    return a
+norm_angle = wrap_deg
+"""``a`` folded into (-180, 180] (``protocol.angles.wrap_deg``, the players' rule)."""
 
 
 def angle_at(vertex: complex, a: complex, b: complex) -> float:

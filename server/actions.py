@@ -11,8 +11,10 @@ from __future__ import annotations
 
 from math import cos, degrees, pi, radians, sin, sqrt
 
+from protocol.angles import normalize_deg
+
 from . import see_timing
-from .physics import ball_kickable, collisions, norm_deg, th
+from .physics import ball_kickable, collisions, th
 from .see_math import RAD2DEG
 from .world import (STATE_CATCH, STATE_CATCH_FAULT, STATE_KICK, STATE_KICK_FAULT,
                     STATE_TACKLE, STATE_TACKLE_FAULT, Player, World)
@@ -94,7 +96,7 @@ def turn(world: World, p: Player, moment: float) -> None:
     r = p.randp
     noise = world.rng_action.uniform(-r, r) if r > 0.0 else 0.0
     speed = sqrt(p.vx * p.vx + p.vy * p.vy)
-    p.body_next = norm_deg(p.body + (1.0 + noise) * m / (1.0 + p.ptype.inertia_moment * speed))
+    p.body_next = normalize_deg(p.body + (1.0 + noise) * m / (1.0 + p.ptype.inertia_moment * speed))
     p.turn_count += 1
     p.main_action = True
 
@@ -352,7 +354,7 @@ def set_synch_see(world: World, p: Player) -> None:
 def change_focus(p: Player, dist: float, direction: float) -> None:
     p.focus_dist = _clamp(p.focus_dist + dist, 0.0, 40.0)
     half = p.visible_angle * 0.5
-    p.focus_dir = _clamp(norm_deg(p.focus_dir + direction), -half, half)
+    p.focus_dir = _clamp(normalize_deg(p.focus_dir + direction), -half, half)
     p.change_focus_count += 1
 
 

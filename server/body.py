@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from math import cos, degrees, radians, sin, sqrt
 
+from protocol.angles import normalize_deg
+
 from .physics import th
 
 from .world import COLLIDE_BALL, COLLIDE_PLAYER, COLLIDE_POST, Player, World
@@ -17,15 +19,6 @@ _RAD2DEG = 180.0 / 3.141592653589793
 """rcssserver keeps angles in radians: (int)(neck_rad * RAD2DEG) makes -30 deg print as -29.
 ``math.degrees(x)`` is ``x * _RAD2DEG`` and ``math.radians(x)`` is ``x * _DEG2RAD``, bit for bit."""
 _DEG2RAD = 3.141592653589793 / 180.0
-
-
-def _trunc_deg(a: float) -> int:
-    """rcssserver's Rad2IDeg of a normalised angle: truncation toward zero."""
-    if a > 180.0:
-        a -= 360.0
-    elif a < -180.0:
-        a += 360.0
-    return int(a)
 
 
 _COLLISION = {0: " (collision none)"}
@@ -71,7 +64,7 @@ def _v14(world: World, p: Player, v: int) -> bytes:
     text = ("(sense_body %d (view_mode %s %s) (stamina %g %g %g) (speed %g %d) (head_angle %d)"
             " (kick %d) (dash %d) (turn %d)%s") % (
         world.time, p.view_quality, p.view_width, p.stamina, p.effort, p.capacity,
-        round(sqrt(vx * vx + vy * vy) / 0.01) * 0.01, int(_norm(head)),
+        round(sqrt(vx * vx + vy * vy) / 0.01) * 0.01, int(normalize_deg(head)),
         int(neck * _RAD2DEG), p.kick_count, p.dash_count, p.turn_count, tail)
     return text.encode("latin-1")
 
@@ -86,7 +79,7 @@ def _generic(world: World, p: Player, v: int) -> bytes:
         out.append(" (stamina %g %g)" % (p.stamina, p.effort))
     if v >= 6:
         head = degrees(th(p.vx, p.vy) - radians(p.body) - radians(p.neck))
-        out.append(" (speed %g %d)" % (q_speed, _trunc_deg(_norm(head))))
+        out.append(" (speed %g %d)" % (q_speed, int(normalize_deg(head))))
     else:
         out.append(" (speed %g)" % q_speed)
     if v >= 5:
@@ -129,11 +122,3 @@ def _generic(world: World, p: Player, v: int) -> bytes:
         out.append(" (focus_point %g %g)" % (p.focus_dist, p.focus_dir))
     out.append(")\0")
     return "".join(out).encode("latin-1")
-
-
-def _norm(a: float) -> float:
-    while a > 180.0:
-        a -= 360.0
-    while a < -180.0:
-        a += 360.0
-    return a

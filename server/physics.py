@@ -9,7 +9,10 @@ run reproduces its values to the last printed digit.
 
 from __future__ import annotations
 
-from math import atan2, cos, degrees, fmod, pi, radians, sin, sqrt
+from math import atan2, cos, degrees, pi, radians, sin, sqrt
+
+from protocol.angles import normalize_deg
+from protocol.landmarks import GOAL_POST_RADIUS, PITCH_LENGTH
 
 from .world import (COLLIDE_BALL, COLLIDE_PLAYER, COLLIDE_POST, STATE_BALL_COLLIDE,
                     STATE_DISCARD, STATE_FOUL_CHARGED, STATE_GOALIE, STATE_KICK,
@@ -18,9 +21,6 @@ from .world import (COLLIDE_BALL, COLLIDE_PLAYER, COLLIDE_POST, STATE_BALL_COLLI
                     Player, World)
 
 EPS = 1e-10
-PITCH_LENGTH = 105.0
-PITCH_WIDTH = 68.0
-GOAL_POST_RADIUS = 0.06
 _POST_X = PITCH_LENGTH * 0.5 - GOAL_POST_RADIUS
 _TWO_PI = pi - -pi
 _DEG2RAD = pi / 180.0
@@ -32,17 +32,6 @@ STOPPED_MODES = frozenset((
     "free_kick_fault_l", "free_kick_fault_r", "catch_fault_l", "catch_fault_r",
 ))
 """Play modes in which objects move but time stands still (``Stadium::step``, item 3)."""
-
-
-def norm_deg(a: float) -> float:
-    """Normalise an angle in degrees to [-180, 180] (rcssserver's ``normalize_angle``)."""
-    if a > 360.0 or a < -360.0:
-        a = fmod(a, 360.0)
-    if a < -180.0:
-        a += 360.0
-    elif a > 180.0:
-        a -= 360.0
-    return a
 
 
 def th(x: float, y: float) -> float:
@@ -187,7 +176,7 @@ def _apply_dash(world: World, p: Player) -> None:
         if omega != 0.0:
             r = p.randp
             noise = world.rng_action.uniform(-r, r) if r > 0.0 else 0.0
-            p.body_next = norm_deg(degrees(radians(p.body) + (1.0 + noise) * omega))
+            p.body_next = normalize_deg(degrees(radians(p.body) + (1.0 + noise) * omega))
     p.stamina = max(0.0, p.stamina - total)
 
 
@@ -213,7 +202,7 @@ def _leg_accel(world: World, p: Player, leg_power: float, leg_dir: float,
                 else sp.slowness_on_top_for_right_team)
     ang = p.body * _DEG2RAD + leg_dir * _DEG2RAD  # radians(), the same product
     if ang < -pi or ang > pi:
-        ang = radians(norm_deg(p.body + leg_dir))
+        ang = radians(normalize_deg(p.body + leg_dir))
     ax = mag * cos(ang)
     ay = mag * sin(ang)
     if power < 0.0:

@@ -48,7 +48,6 @@ _copysign = math.copysign
 _atan2 = math.atan2
 _log = math.log
 _exp = math.exp
-_fmod = math.fmod
 _HALF_PI = PI * 0.5
 _HALF_LEN = PITCH_LENGTH * 0.5
 _HALF_WID = PITCH_WIDTH * 0.5
@@ -254,21 +253,7 @@ class _Observer:
 def _rel_dir(o: _Observer, dx: float, dy: float) -> float:
     """Direction of (dx, dy) relative to the observer's head (rcssserver's ``calcRadDir``)."""
     th = _atan2(dy, dx) if (dx != 0.0 or dy != 0.0) else 0.0
-    a = th - o.body
-    if a > TWO_PI or a < -TWO_PI:
-        a = _fmod(a, TWO_PI)
-    if a < -PI:
-        a += TWO_PI
-    elif a > PI:
-        a -= TWO_PI
-    a -= o.head
-    if a > TWO_PI or a < -TWO_PI:
-        a = _fmod(a, TWO_PI)
-    if a < -PI:
-        a += TWO_PI
-    elif a > PI:
-        a -= TWO_PI
-    return a
+    return normalize_angle(normalize_angle(th - o.body) - o.head)
 
 
 # Flags that may be seen, per (flag table, cone, near zone, 2 m cell, 10 degree head bin): a
@@ -511,24 +496,12 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
             out.append(" (%s %s %s%s)" % (name, ntext, dtext, chg))
             continue
         qbody = q.body * DEG2RAD
-        a = qbody - obody - ohead  # normalize_angle, inlined
-        if a > TWO_PI or a < -TWO_PI:
-            a = _fmod(a, TWO_PI)
-        if a < -PI:
-            a += TWO_PI
-        if a > PI:
-            a -= TWO_PI
+        a = normalize_angle(qbody - obody - ohead)
         body_dir = _INT_TEXT[(round(a * RAD2DEG) if rnd else int(a * RAD2DEG)) + 360]
         if v < 5.0:
             out.append(" (%s %s %s%s %s)" % (name, ntext, dtext, chg, body_dir))
             continue
-        a = q.neck * DEG2RAD + qbody - obody - ohead
-        if a > TWO_PI or a < -TWO_PI:
-            a = _fmod(a, TWO_PI)
-        if a < -PI:
-            a += TWO_PI
-        if a > PI:
-            a -= TWO_PI
+        a = normalize_angle(q.neck * DEG2RAD + qbody - obody - ohead)
         head_dir = _INT_TEXT[(round(a * RAD2DEG) if rnd else int(a * RAD2DEG)) + 360]
         if v < 8.0:
             out.append(" (%s %s %s%s %s %s)" % (name, ntext, dtext, chg, body_dir, head_dir))

@@ -6,7 +6,8 @@ compare messages byte for byte and real world models are tuned to this quantisat
 * ``rint`` is C ``rint`` (round half to even) **keeping the sign of zero**: ``-0`` is a value the
   real server prints (e.g. ``DIST_CHG`` of a flag straight behind-left of a standing player).
 * ``quantize(v, q) = rint(v / q) * q`` (``v`` unchanged when ``q < EPS``).
-* ``normalize_angle`` maps to [-pi, pi] the way ``src/utility.h`` does (fmod only beyond 2 pi).
+* ``normalize_angle`` maps to [-pi, pi] the way ``src/utility.h`` does (fmod only beyond 2 pi);
+  it is ``protocol.angles``'.
 * ``land_dist``/``obj_dist`` are ``QuantizeObservation::calcDistImpl``: the logarithmic
   quantisation of the true distance and of the distance from the focus point, averaged.
   When the focus point is the observer himself (every client before v18, and v18+ until
@@ -16,6 +17,8 @@ compare messages byte for byte and real world models are tuned to this quantisat
 from __future__ import annotations
 
 import math
+
+from protocol.angles import normalize_angle  # noqa: F401  (the senders import it from here)
 
 EPS = 1e-10
 RAD2DEG = 180.0 / math.pi
@@ -40,17 +43,6 @@ def quantize(v: float, q: float) -> float:
         return v
     r = round(v / q)
     return r * q if r else _copysign(0.0, v) * q
-
-
-def normalize_angle(a: float) -> float:
-    """rcssserver's ``normalize_angle`` (radians, result in [-pi, pi])."""
-    if a > TWO_PI or a < -TWO_PI:
-        a = math.fmod(a, TWO_PI)
-    if a < -PI:
-        a += TWO_PI
-    if a > PI:
-        a -= TWO_PI
-    return a
 
 
 def rad2ideg_round(a: float) -> int:
