@@ -30,6 +30,8 @@ def main(argv: list[str] | None = None) -> int:
     wm = make_world(args.team, args.keepers, args.takers, RULES[args.confidence])
     agent = KeeperAgent(wm, policy, args.keepers, args.takers, (args.field, args.field))
     agent.sk.hold_mode = args.hold
+    if hasattr(policy, "attach"):  # a policy that reports where the game is (policies/remote.py)
+        policy.attach(agent)
     client = Client(args.host, args.port, args.team, args.version, wm, agent,
                     rt_wait=args.rt_wait, give_up=args.give_up, trace=args.trace,
                     record=args.record)

@@ -27,6 +27,8 @@ class KeeperAgent:
         self.last_action: int | None = None
         self.last_time = 0
         self.decisions = 0
+        self.episodes = 0
+        """Episode resets seen (every keeper of a game counts the same ones)."""
         self.look_target = None
 
     def decide(self) -> Actions:
@@ -35,6 +37,7 @@ class KeeperAgent:
         act = Actions()
         if wm.new_episode:
             wm.new_episode = False
+            self.episodes += 1
             if self.last_action is not None:
                 self.policy.end_episode(float(wm.time - self.last_time))
             self.last_action = None

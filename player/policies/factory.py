@@ -1,15 +1,17 @@
-"""Keeper policies by name: learned, handcoded, handcoded-untuned, hold, random, or module:Class."""
+"""Keeper policies by name: learned, handcoded, handcoded-untuned, hold, random, remote, or
+module:Class."""
 
 from __future__ import annotations
 
 import argparse
 import importlib
 
+from player.policies import remote
 from player.policies.base import KeeperPolicy
 from player.policies.handcoded import TUNED, UNTUNED, HandCodedPolicy
 from player.policies.simple import HoldPolicy, RandomPolicy
 
-KEEPER_POLICIES = ("learned", "handcoded", "handcoded-untuned", "hold", "random")
+KEEPER_POLICIES = ("learned", "handcoded", "handcoded-untuned", "hold", "random", "remote")
 
 
 def add_policy_arguments(parser: argparse.ArgumentParser) -> None:
@@ -19,6 +21,7 @@ def add_policy_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--hand-beta", type=float, default=None, help="beta (tuned 90, untuned 50)")
     g.add_argument("--hand-threshold", type=float, default=4.0,
                    help="hold while dist(K1,T1) exceeds this (paper 4 m, original code 5 m)")
+    remote.add_arguments(parser)
     try:
         from player.policies.learned import add_arguments
     except ImportError:
@@ -32,6 +35,8 @@ def make_keeper_policy(name: str, args: argparse.Namespace) -> KeeperPolicy:
         return RandomPolicy(getattr(args, "seed", None))
     if name == "hold":
         return HoldPolicy()
+    if name == "remote":
+        return remote.RemotePolicy(args)
     if name in ("handcoded", "handcoded-untuned"):
         alpha, beta = TUNED if name == "handcoded" else UNTUNED
         if getattr(args, "hand_alpha", None) is not None:
