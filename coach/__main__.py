@@ -2,11 +2,14 @@
 
     python -m coach --keepers 3 --takers 2 --field 20 --log run/keepaway.kwy \\
         [--host 127.0.0.1] [--port 6001] [--seed S] [--wait-players N] [--verbose]
+        [--episodes N | --sim-hours H]
 
 Connects to the trainer port (the server must run with ``server::coach=1``), turns its eye on,
 waits until ``--wait-players`` players (default keepers + takers) are on the pitch, then runs
-episodes forever: start layout by ``move``, ``play_on``, end detection on every
-``see_global``, reset with ``training Keepaway 1``.  Episodes are appended to ``--log`` (a
+episodes: start layout by ``move``, ``play_on``, end detection on every ``see_global``, reset
+with ``training Keepaway 1``.  With a bound (``--episodes``, ``--sim-hours``) the episode that
+reaches it is announced with ``training Keepaway end`` instead, and no other starts; without
+one, episodes go on until the coach is stopped.  Episodes are appended to ``--log`` (a
 restarted coach continues the numbering) and flushed one by one.  In synchronous mode every
 ``(think)`` is answered with ``(done)``.  SIGTERM / SIGINT end it cleanly.
 """
@@ -18,7 +21,7 @@ import random
 import signal
 import sys
 
-from coach.rules import KwyWriter, Region
+from coach.rules import KwyWriter, Region, RunBound
 from coach.runner import OPENING, KeepawayCoach
 from coach.session import SessionError, TrainerSession
 
@@ -36,6 +39,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--seed", type=int, default=None)
     ap.add_argument("--wait-players", type=int, default=None,
                     help="players on the pitch before the first episode (default keepers+takers)")
+    ap.add_argument("--episodes", type=int, default=None,
+                    help="end the game after the log holds N episodes")
+    ap.add_argument("--sim-hours", type=float, default=None,
+                    help="end the game after the episode that completes H simulated hours")
     ap.add_argument("--connect-timeout", type=float, default=60.0)
     ap.add_argument("--verbose", action="store_true", help="episode lines on stderr")
     return ap.parse_args(argv)
@@ -62,7 +69,8 @@ def main(argv: list[str] | None = None) -> int:
     coach = KeepawayCoach(region, log, random.Random(args.seed),
                           args.wait_players if args.wait_players is not None
                           else args.keepers + args.takers,
-                          session.sp.kickable_area, _say if args.verbose else None)
+                          session.sp.kickable_area, _say if args.verbose else None,
+                          RunBound(args.episodes, args.sim_hours))
     for cmd in OPENING:
         session.send(cmd)
     if args.verbose:

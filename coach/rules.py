@@ -26,6 +26,9 @@ RESET_MESSAGE = "training Keepaway 1"
 KICKABLE_AREA = ServerParam().kickable_area
 """rcssserver's default ``kickable_area`` (server params, 1.085 m): the taker test's radius."""
 
+CYCLE_SECONDS = 0.1
+"""One simulator step is 100 ms of simulated time."""
+
 OUT = "o"
 TAKEN = "t"
 
@@ -84,6 +87,23 @@ def start_layout(rng: random.Random, keepers: int, takers: int, region: Region,
         k = (k + 1) % n
     tp = [(-hl + rng.uniform(0, 3), hw - rng.uniform(0, 3)) for _ in range(takers)]
     return Layout(kp, tp, region.ball_start)
+
+
+@dataclass(frozen=True, slots=True)
+class RunBound:
+    """Where a bounded run ends: at the episode that brings the log to ``episodes`` episodes, or
+    the one whose end brings the logged episodes' cycles to ``sim_hours`` (whichever comes
+    first).  The coach ends the game there and the launcher reads the same test off the
+    ``.kwy``, so the end is decided in simulated time, never by when a process is stopped."""
+
+    episodes: int | None = None
+    sim_hours: float | None = None
+
+    def reached(self, episodes: int, cycles: int) -> bool:
+        """True once ``episodes`` finished episodes of ``cycles`` cycles in all meet the bound."""
+        if self.episodes is not None and episodes >= self.episodes:
+            return True
+        return self.sim_hours is not None and cycles * CYCLE_SECONDS >= self.sim_hours * 3600.0
 
 
 class EpisodeJudge:
@@ -245,6 +265,10 @@ class KwyWriter:
     def __init__(self, path: str | os.PathLike, append: bool = True) -> None:
         self.path = os.fspath(path)
         self.next_episode = 1
+        self.episodes = 0
+        """Episodes in the file (those of an earlier writer included), as KwyReader counts them."""
+        self.cycles = 0
+        """Their summed durations, as KwyReader.cycles."""
         self._has_header = False
         cut = False
         if append:
@@ -254,6 +278,7 @@ class KwyWriter:
             old.poll(final=True)
             if old.episodes:
                 self.next_episode = old.numbers[-1] + 1
+            self.episodes, self.cycles = old.episodes, old.cycles
             self._has_header = bool(old.header)
         self._f = open(self.path, "a" if append else "w", encoding="ascii", newline="\n")
         if cut:
@@ -271,6 +296,8 @@ class KwyWriter:
         self._f.write(kwy_line(n, start, end, code))
         self._f.flush()
         self.next_episode = n + 1
+        self.episodes += 1
+        self.cycles += end - start
         return n
 
     def close(self) -> None:

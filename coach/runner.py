@@ -12,7 +12,9 @@ from __future__ import annotations
 import random
 from typing import Callable
 
-from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyWriter, Region, start_layout
+from protocol.coach import KEEPAWAY_END
+
+from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyWriter, Region, RunBound, start_layout
 from coach.session import Seen, parse_see_global, parse_team_names
 
 OPENING = ("(eye on)", "(ear on)")
@@ -27,10 +29,14 @@ class KeepawayCoach:
     """Waits for the players, starts the first episode, then judges every cycle.
 
     ``sides`` maps team names to 'l'/'r' (from ``(team_names)``); keepers are the left team.
+    With a ``bound``, the episode that reaches it is logged and announced with
+    :data:`~protocol.coach.KEEPAWAY_END` instead of the reset; the coach then starts nothing
+    more (``over``), so the log and every keeper's learning end at the same episode.
     """
 
     def __init__(self, region: Region, log: KwyWriter, rng: random.Random, wait_players: int,
-                 kickable_area: float, say: Callable[[str], None] | None = None) -> None:
+                 kickable_area: float, say: Callable[[str], None] | None = None,
+                 bound: RunBound = RunBound()) -> None:
         self.region = region
         self.log = log
         self.rng = rng
@@ -43,6 +49,8 @@ class KeepawayCoach:
         self.start_time = 0
         self.play_on = False
         self.episodes_done = 0
+        self.bound = bound
+        self.over = bound.reached(log.episodes, log.cycles)  # a coach restarted after the end
         self._say = say or (lambda _m: None)
 
     def _by_side(self, seen: Seen, side: str) -> list[tuple[int, float, float, float]]:
@@ -80,6 +88,8 @@ class KeepawayCoach:
 
     def on_see(self, seen: Seen) -> list[str]:
         """Commands for this cycle: the reset after an episode end, or the first start."""
+        if self.over:
+            return []
         keepers = self._by_side(seen, "l")
         takers = self._by_side(seen, "r")
         if not self.running:
@@ -104,6 +114,10 @@ class KeepawayCoach:
         self.episodes_done += 1
         self._say(f"episode {n}\t{self.start_time}\t{seen.time}\t{seen.time - self.start_time}\t{code}")
         self.start_time = seen.time
+        if self.bound.reached(self.log.episodes, self.log.cycles):
+            self.over = True
+            self._say(f"the run's bound is reached after episode {n}: game over")
+            return cmds + [f"(say {KEEPAWAY_END})"]
         return cmds + self._reset(keepers, takers, announce=True)
 
     def _reset(self, keepers, takers, announce: bool) -> list[str]:

@@ -42,10 +42,17 @@ def server_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
 
 
 def coach_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
-    return [sys.executable, "-m", "coach", "--keepers", str(args.keepers),
+    """The coach ends the game at the run's bound, so that it falls on the same episode in the
+    log and in every keeper whenever the processes are stopped."""
+    argv = [sys.executable, "-m", "coach", "--keepers", str(args.keepers),
             "--takers", str(args.takers), "--field", f"{args.field:g}",
             "--log", str(run_dir / "keepaway.kwy"), "--host", client_host(args),
             "--port", str(args.port + 1), "--seed", str(process_seed(args.seed, 1))]
+    if args.episodes is not None:
+        argv += ["--episodes", str(args.episodes)]
+    if args.sim_hours is not None:
+        argv += ["--sim-hours", repr(args.sim_hours)]
+    return argv
 
 
 def process_seed(base: int, role: int) -> int:

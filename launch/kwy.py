@@ -11,10 +11,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from coach.rules import KwyReader
+from coach.rules import CYCLE_SECONDS, KwyReader
 
-CYCLE_SECONDS = 0.1
-"""One simulator step is 100 ms of simulated time."""
+__all__ = ["CYCLE_SECONDS", "KwyLog", "read_kwy"]
 
 
 class KwyLog(KwyReader):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from collections import deque
 
+from coach.rules import RunBound
 from launch.kwy import CYCLE_SECONDS, KwyLog
 
 
@@ -15,6 +16,7 @@ class Progress:
                  rate_window: float = 20.0) -> None:
         self.log = log
         self.episodes_goal = episodes
+        self.bound = RunBound(episodes, sim_hours)
         self.cycles_goal = None if sim_hours is None else sim_hours * 3600.0 / CYCLE_SECONDS
         self.t0 = time.monotonic()
         self.rate_window = rate_window
@@ -37,9 +39,8 @@ class Progress:
         return (s[-1][1] - s[0][1]) / dt, (s[-1][2] - s[0][2]) / dt
 
     def done(self) -> bool:
-        if self.episodes_goal is not None and self.log.episodes >= self.episodes_goal:
-            return True
-        return self.cycles_goal is not None and self.log.cycles >= self.cycles_goal
+        """The log holds the run's last episode (the coach's test, :class:`RunBound`)."""
+        return self.bound.reached(self.log.episodes, self.log.cycles)
 
     def eta(self) -> float | None:
         cps, eps = self.rates()

@@ -33,6 +33,8 @@ SERVER_READY_TIMEOUT = 30.0
 PLAYER_CONNECT_TIMEOUT = 30.0
 TICK = 0.1
 CURVE_EVERY = 30.0
+LEAVE_TIMEOUT = 20.0
+"""How long the launcher waits, after the last episode, for its players to leave the game."""
 
 
 class Interrupted(Exception):
@@ -191,6 +193,7 @@ class Run:
             self.progress.sample()
             if self.progress.done():
                 self.say(self.progress.line())
+                self._wait_players_leave()
                 return 0
             self._check_children()
             now = time.monotonic()
@@ -200,7 +203,25 @@ class Run:
             if now - self._last_curve >= CURVE_EVERY:
                 self.write_curve()
 
+    def _wait_players_leave(self) -> None:
+        """The coach announced the last episode: each player closes it (a learning keeper
+        makes its last update) and leaves; only then is anything stopped, so no keeper is cut
+        off before that update or learns past it.  The built-in referee announces no end."""
+        if self.args.referee != "coach":
+            return
+        players = [*self.keepers, *self.takers]
+        deadline = time.monotonic() + LEAVE_TIMEOUT
+        while any(c.alive for c in players) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        stayed = [c.name for c in players if c.alive]
+        if stayed:
+            self.warn(f"{', '.join(stayed)} still playing {LEAVE_TIMEOUT:g} s after the last "
+                      "episode; stopping them")
+
     def _check_children(self) -> None:
+        self.kwy.poll()
+        if self.progress.done():
+            return  # the last episode is in: players leaving now are not restarted
         if not self.server.alive:
             self._restart(self.server, self._restart_stack)
             return

@@ -27,6 +27,9 @@ from player.worldmodel import WorldModel
 
 
 class Agent(Protocol):
+    """What the client drives; an agent that sets ``finished`` (the coach ended the game)
+    makes the client say (bye) and return."""
+
     def decide(self) -> Actions: ...
 
 
@@ -64,6 +67,7 @@ class Client:
         self.think_pending = False
         self.acted = -1
         self.deadline: float | None = None
+        self.over = False
         self.cycles = 0
         self.decide_time = 0.0
         self.on_connect: Callable[[], object] | None = None
@@ -127,6 +131,10 @@ class Client:
                 return 0
             while True:
                 if self._loop():
+                    if self.over:
+                        log(f"{self.team} {self.wm.unum}: the coach ended the game at "
+                            f"{self.wm.time}; leaving")
+                        self._send("(bye)")
                     return 0
                 log(f"{self.team}: server silent for {self.idle_timeout:g} s; reconnecting")
                 self.wm.reset_episode()
@@ -168,6 +176,8 @@ class Client:
         server = self.server
         last = monotonic()
         while True:
+            if self.over:
+                return True
             try:
                 if self.think_pending or self.deadline is not None:
                     data, src = recv(8192, dontwait)
@@ -232,10 +242,7 @@ class Client:
                 if parts[1] == "referee":
                     wm.on_referee(parts[2])
                 elif parts[1] == "coach":
-                    # The trainer's say (our coach's reset); the original UvA parser treats
-                    # any trainer message as an episode reset (keepaway 0.6 ``SenseHandler.cc``
-                    # ``analyzeTrainerMessage``).
-                    wm.reset_episode()
+                    wm.on_trainer(parts[2])  # the trainer's say: our coach's reset or end
         elif text.startswith("(server_param"):
             try:
                 wm.p.set_server(ServerParam.from_message(text.encode("latin-1")))
@@ -270,6 +277,7 @@ class Client:
                 log(f"{self.team} {wm.unum}: decision failed at {wm.time}: {e!r}")
                 act = Actions()
             self.decide_time += time.thread_time() - t0
+            self.over = getattr(self.agent, "finished", False)
             self.cycles += 1
             wm.note_commands(act.dash, act.turn, act.neck, act.kick_acc)
             cmd = act.encode()

@@ -1,7 +1,8 @@
 """The keeper's decision loop (paper section 3.1; ``KeepawayPlayer::keeper`` and ``keeperWithBall``
 in keepaway 0.6 ``player/KeepawayPlayer.cc``).
 
-Per cycle: close the episode if the referee reset the field; search for a lost ball; with the
+Per cycle: close the episode if the referee reset the field (and leave the game if the coach
+said it was the run's last); search for a lost ball; with the
 ball, make the SMDP choice (Hold or PassK_k) through the policy; without it, Receive: GoToBall if
 I am the fastest keeper to the ball, else GetOpen.
 """
@@ -30,6 +31,8 @@ class KeeperAgent:
         self.episodes = 0
         """Episode resets seen (every keeper of a game counts the same ones)."""
         self.look_target = None
+        self.finished = False
+        """Set once the coach ended the game and the last episode is closed: the client leaves."""
 
     def decide(self) -> Actions:
         wm = self.wm
@@ -41,6 +44,9 @@ class KeeperAgent:
             if self.last_action is not None:
                 self.policy.end_episode(float(wm.time - self.last_time))
             self.last_action = None
+            if wm.game_over:  # the run's last episode: nothing is learnt after it
+                self.finished = True
+                return act
         if not wm.ball_ok():
             sk.search_ball(act)
             sk.neck_to_angle(act, 0.0)

@@ -27,12 +27,17 @@ class TakerAgent:
         self.sk = Skills(wm)
         self.policy = policy
         self.rng = random.Random(seed)
+        self.finished = False
+        """Set when the coach ended the game: the client leaves."""
 
     def decide(self) -> Actions:
         wm = self.wm
         sk = self.sk
         act = Actions()
         wm.new_episode = False
+        if wm.game_over:
+            self.finished = True
+            return act
         if not wm.ball_ok():
             sk.search_ball(act)
             sk.neck_to_angle(act, 0.0)

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import math
 
+from protocol.coach import KEEPAWAY_END
+
 from player.confidence import ConfidenceRule
 from player.geometry import DEG, angle_of, norm_angle, polar
 from player.params import Params
@@ -90,6 +92,8 @@ class WorldModel:
         self._players = (*self.mates.values(), *self.opps.values())
         self._band = (math.nan, 1.0, 1.0)  # on_see's distance band for a quantize step
         self.new_episode = False
+        self.game_over = False
+        """The coach said the run's last episode is over (protocol.coach.KEEPAWAY_END)."""
         self.play_on = False
         self.last_see = NEVER
         self._dash = None     # (power, dir) sent this cycle
@@ -324,9 +328,17 @@ class WorldModel:
     # ------------------------------------------------------------------ referee
     def on_referee(self, text: str) -> None:
         if text.startswith("training"):
-            self.reset_episode()
+            self.on_trainer(text)
         elif text == "play_on":
             self.play_on = True
+
+    def on_trainer(self, text: str) -> None:
+        """A trainer message: the original players treat any as an episode reset (keepaway 0.6
+        ``SenseHandler.cc`` ``analyzeTrainerMessage``); the coach's end message also ends the
+        game."""
+        self.reset_episode()
+        if text.strip('"') == KEEPAWAY_END:
+            self.game_over = True
 
     def reset_episode(self) -> None:
         """Everything was moved by the referee: forget it (keepaway 0.6

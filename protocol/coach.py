@@ -14,8 +14,13 @@ import msgspec
 
 from protocol.sexp import ProtocolError, Quoted, fmt_num, parse1
 
-__all__ = ["CoachCommand", "MoveBall", "MovePlayer", "ChangeMode", "CoachSay", "ChangePlayerTypeCmd",
-           "parse_coach_command"]
+__all__ = ["KEEPAWAY_END", "CoachCommand", "MoveBall", "MovePlayer", "ChangeMode", "CoachSay",
+           "ChangePlayerTypeCmd", "parse_coach_command"]
+
+KEEPAWAY_END = "training Keepaway end"
+"""Said by the keepaway coach instead of the episode reset after the run's last episode (our
+extension; rcssserver's referee has no bound).  Any trainer message ends a keeper's episode, so
+older players close the last episode as usual; ours also stop learning and leave the game."""
 
 _SIMPLE = ("start", "look", "team_names", "recover", "check_ball", "done", "bye")
 _SWITCHES = ("eye", "ear")
