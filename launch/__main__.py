@@ -1,7 +1,8 @@
 """``python -m launch [options]``: run an experiment;
 ``python -m launch plot RUN [RUN ...]``: learning curves of several trials and the histogram;
 ``python -m launch bench-policies [options]``: measure the benchmark keeper policies;
-``python -m launch evaluate RUN [RUN ...]``: learned weights against them, on common seeds."""
+``python -m launch evaluate RUN [RUN ...]``: learned weights against them, on common seeds;
+``python -m launch watch RUN [--episode N]``: a run's game log as an animated GIF."""
 
 from __future__ import annotations
 
@@ -133,6 +134,9 @@ def main(argv: list[str] | None = None) -> int:
         return cmd_plot(argv[1:])
     if argv and argv[0] == "bench-policies":
         return cmd_bench_policies(argv[1:])
+    if argv and argv[0] == "watch":
+        from launch import watch
+        return watch.main(argv[1:])
     if argv and argv[0] == "evaluate":
         from launch import evaluate
         return evaluate.main(argv[1:])

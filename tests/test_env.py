@@ -1,6 +1,6 @@
 """The Gymnasium and PettingZoo environments on the real stack: the libraries' own checkers, the
 game through the environment equal to the game of an in-process policy choosing the same
-actions, and a process that dies mid-episode."""
+actions (and its game log watched), and a process that dies mid-episode."""
 
 from __future__ import annotations
 
@@ -87,7 +87,7 @@ def test_env_game_is_the_in_process_game(tmp_path):
                     str(seed), "--episodes", str(episodes), "--run-dir", str(launched),
                     "--port", str(free_base_port()), "--think-timeout", "60", "--quiet"],
                    cwd=ROOT, check=True, timeout=120, start_new_session=True)
-    env = KeeperEnv(teammates="random", run_dir=tmp_path / "env")
+    env = KeeperEnv(teammates="random", run_dir=tmp_path / "env", game_log=True)
     draws = random.Random(process_seed(seed, 101))  # what keeper 1's RandomPolicy draws
     steps = 0
     try:
@@ -106,6 +106,10 @@ def test_env_game_is_the_in_process_game(tmp_path):
                 if not l.startswith("#")][:episodes]
     assert steps > episodes
     assert len(kwy(launched)) == episodes and kwy(tmp_path / "env") == kwy(launched)
+    watched = subprocess.run([sys.executable, "-m", "launch", "watch", str(tmp_path / "env"),
+                              "--episode", "2"], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    duration = kwy(launched)[1].split("\t")[3]
+    assert f"{int(duration) + 1} frames, episode 2" in watched.stdout, watched.stderr
 
 
 @pytest.mark.timeout(90)
