@@ -2,7 +2,7 @@
 
     python -m coach --keepers 3 --takers 2 --field 20 --log run/keepaway.kwy \\
         [--host 127.0.0.1] [--port 6001] [--seed S] [--wait-players N] [--verbose]
-        [--episodes N | --sim-hours H]
+        [--episodes N | --sim-hours H] [--rules rcssserver19|2005]
 
 Connects to the trainer port (the server must run with ``server::coach=1``), turns its eye on,
 waits until ``--wait-players`` players (default keepers + takers) are on the pitch, then runs
@@ -11,7 +11,9 @@ with ``training Keepaway 1``.  With a bound (``--episodes``, ``--sim-hours``) th
 reaches it is announced with ``training Keepaway end`` instead, and no other starts; without
 one, episodes go on until the coach is stopped.  Episodes are appended to ``--log`` (a
 restarted coach continues the numbering) and flushed one by one.  In synchronous mode every
-``(think)`` is answered with ``(done)``.  SIGTERM / SIGINT end it cleanly.
+``(think)`` is answered with ``(done)``.  ``--rules`` picks the keepaway referee of a rules
+profile (coach.rules.KEEPAWAY_RULES: rcssserver 19's by default, or 9.4.5's); run the server
+with the same profile.  SIGTERM / SIGINT end it cleanly.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import random
 import signal
 import sys
 
-from coach.rules import KwyWriter, Region, RunBound
+from coach.rules import DEFAULT_PROFILE, KEEPAWAY_RULES, PROFILES, KwyWriter, Region, RunBound
 from coach.runner import OPENING, KeepawayCoach
 from coach.session import SessionError, TrainerSession
 
@@ -45,6 +47,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                     help="end the game after the episode that completes H simulated hours")
     ap.add_argument("--connect-timeout", type=float, default=60.0)
     ap.add_argument("--verbose", action="store_true", help="episode lines on stderr")
+    ap.add_argument("--rules", choices=PROFILES, default=DEFAULT_PROFILE,
+                    help="the keepaway referee of this rules profile (default rcssserver19; "
+                         "2005: rcssserver 9.4.5's)")
     return ap.parse_args(argv)
 
 
@@ -69,8 +74,8 @@ def main(argv: list[str] | None = None) -> int:
     coach = KeepawayCoach(region, log, random.Random(args.seed),
                           args.wait_players if args.wait_players is not None
                           else args.keepers + args.takers,
-                          session.sp.kickable_area, _say if args.verbose else None,
-                          RunBound(args.episodes, args.sim_hours))
+                          session.sp, _say if args.verbose else None,
+                          RunBound(args.episodes, args.sim_hours), KEEPAWAY_RULES[args.rules])
     for cmd in OPENING:
         session.send(cmd)
     if args.verbose:

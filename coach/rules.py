@@ -1,9 +1,11 @@
 """The keepaway rules, in one place, for the coach process and the server's built-in referee.
 
-Everything here follows rcssserver 19's ``KeepawayRef`` (src/referee.cpp) and its ``.kwy``
-logger: the region centred on (0, 0), the randomised start layout, the two end conditions and
-the log format (written by :class:`KwyWriter`, read by :class:`KwyReader`).  No I/O but those
-two, no networking: callers feed positions in.
+Everything here follows rcssserver's ``KeepawayRef`` (19: src/referee.cpp; 9.4.5:
+src/referee.cc) and its ``.kwy`` logger: the region centred on (0, 0), the randomised start
+layout, the two end conditions and the log format (written by :class:`KwyWriter`, read by
+:class:`KwyReader`).  The two referees differ only in the possession test and what a reset
+restores; :data:`KEEPAWAY_RULES` holds both, by rules profile (docs/rules-2005.md).  No I/O
+but the log, no networking: callers feed positions in.
 """
 
 from __future__ import annotations
@@ -17,14 +19,45 @@ from typing import Iterable
 
 from protocol.params import ServerParam
 
-TURNOVER_TIME = 4
-"""Counted cycles with a taker at the ball after which the episode ends ``t``."""
-
 RESET_MESSAGE = "training Keepaway 1"
 """Referee audio sent to every player at each episode reset (not at the first one)."""
 
-KICKABLE_AREA = ServerParam().kickable_area
-"""rcssserver's default ``kickable_area`` (server params, 1.085 m): the taker test's radius."""
+
+@dataclass(frozen=True, slots=True)
+class KeepawayRules:
+    """What one rcssserver version's ``KeepawayRef`` decides: after how many counted taker
+    cycles the ball is taken, the possession radius (player centre to ball centre: the
+    ``kickable_area`` or only the ``kickable_margin`` server parameter), and whether a reset
+    restores every player's stamina, effort and recovery."""
+
+    turnover_time: int
+    possession: str
+    """``"kickable_area"`` (player_size + ball_size + kickable_margin) or ``"kickable_margin"``."""
+    recover_at_reset: bool
+
+    def possession_radius(self, sp: ServerParam) -> float:
+        """The radius for the server parameters ``sp`` (1.085 m / 0.7 m by default)."""
+        return sp.kickable_area if self.possession == "kickable_area" else sp.kickable_margin
+
+
+RULES_19 = KeepawayRules(turnover_time=4, possession="kickable_area", recover_at_reset=True)
+"""rcssserver 19 (src/referee.cpp): ``TURNOVER_TIME = 4``, ``distance² < kickable_area²``,
+``resetField`` ends with ``recoveryPlayers``."""
+
+RULES_2005 = KeepawayRules(turnover_time=5, possession="kickable_margin", recover_at_reset=False)
+"""rcssserver 9.4.5 (src/referee.cc): ``TURNOVER_TIME = 5``, ``distance < kickable_margin``, no
+recovery at the reset (changed in 10.0.4, NEWS: defect #1222134)."""
+
+DEFAULT_PROFILE = "rcssserver19"
+KEEPAWAY_RULES = {"rcssserver19": RULES_19, "2005": RULES_2005}
+"""The keepaway referee of each rules profile (``--rules`` of the server, coach and launcher)."""
+PROFILES = tuple(KEEPAWAY_RULES)
+
+TURNOVER_TIME = RULES_19.turnover_time
+"""rcssserver 19's count of taker cycles after which the episode ends ``t``."""
+
+KICKABLE_AREA = RULES_19.possession_radius(ServerParam())
+"""rcssserver 19's possession radius with the default parameters (``kickable_area``, 1.085 m)."""
 
 CYCLE_SECONDS = 0.1
 """One simulator step is 100 ms of simulated time."""
@@ -109,17 +142,24 @@ class RunBound:
 class EpisodeJudge:
     """The end-of-episode test, run once per play_on cycle after movement.
 
-    Holds the take counter: +1 in every cycle in which some taker is within
-    ``kickable_area`` of the ball, back to 0 in a cycle in which only keepers are; cycles in
-    which nobody is near leave it as it is (so the 4 counted cycles need not be consecutive).
+    Holds the take counter: +1 in every cycle in which some taker is within ``radius`` of the
+    ball, back to 0 in a cycle in which only keepers are; cycles in which nobody is near leave
+    it as it is (so the ``turnover_time`` counted cycles need not be consecutive).
     """
 
-    __slots__ = ("region", "_ka2", "take_count")
+    __slots__ = ("region", "_ka2", "turnover_time", "take_count")
 
-    def __init__(self, region: Region, kickable_area: float = KICKABLE_AREA) -> None:
+    def __init__(self, region: Region, radius: float = KICKABLE_AREA,
+                 turnover_time: int = TURNOVER_TIME) -> None:
         self.region = region
-        self._ka2 = kickable_area * kickable_area
+        self._ka2 = radius * radius
+        self.turnover_time = turnover_time
         self.take_count = 0
+
+    @classmethod
+    def of(cls, region: Region, rules: KeepawayRules, sp: ServerParam) -> "EpisodeJudge":
+        """The judge of a rules profile's referee with the server parameters ``sp``."""
+        return cls(region, rules.possession_radius(sp), rules.turnover_time)
 
     def reset(self) -> None:
         self.take_count = 0
@@ -128,12 +168,12 @@ class EpisodeJudge:
         """Return ``"o"`` or ``"t"`` if the episode has just ended, else ``None``.
 
         The region test comes first; the counter test uses the count of earlier cycles, so
-        ``t`` fires at the analysis after the 4th counted cycle.
+        ``t`` fires at the analysis after the ``turnover_time``-th counted cycle.
         """
         bx, by = ball
         if not self.region.contains(bx, by):
             return OUT
-        if self.take_count >= TURNOVER_TIME:
+        if self.take_count >= self.turnover_time:
             return TAKEN
         ka2 = self._ka2
         for x, y in takers:

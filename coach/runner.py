@@ -13,8 +13,10 @@ import random
 from typing import Callable
 
 from protocol.coach import KEEPAWAY_END
+from protocol.params import ServerParam
 
-from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyWriter, Region, RunBound, start_layout
+from coach.rules import (RESET_MESSAGE, RULES_19, EpisodeJudge, KeepawayRules, KwyWriter, Region,
+                         RunBound, start_layout)
 from coach.session import Seen, parse_see_global, parse_team_names
 
 OPENING = ("(eye on)", "(ear on)")
@@ -32,16 +34,19 @@ class KeepawayCoach:
     With a ``bound``, the episode that reaches it is logged and announced with
     :data:`~protocol.coach.KEEPAWAY_END` instead of the reset; the coach then starts nothing
     more (``over``), so the log and every keeper's learning end at the same episode.
+    ``rules`` is the rules profile's referee, ``sp`` the server's parameters (the possession
+    radius is computed from them).
     """
 
     def __init__(self, region: Region, log: KwyWriter, rng: random.Random, wait_players: int,
-                 kickable_area: float, say: Callable[[str], None] | None = None,
-                 bound: RunBound = RunBound()) -> None:
+                 sp: ServerParam, say: Callable[[str], None] | None = None,
+                 bound: RunBound = RunBound(), rules: KeepawayRules = RULES_19) -> None:
         self.region = region
         self.log = log
         self.rng = rng
         self.wait_players = wait_players
-        self.judge = EpisodeJudge(region, kickable_area)
+        self.rules = rules
+        self.judge = EpisodeJudge.of(region, rules, sp)
         self.sides: dict[str, str] = {}
         self.running = False
         self.keepers = 0
@@ -122,7 +127,8 @@ class KeepawayCoach:
 
     def _reset(self, keepers, takers, announce: bool) -> list[str]:
         """Moves for the start layout (velocity zeroed, body kept: rounded to the degree the
-        see_global gives), the ball, stamina recovery and the reset message."""
+        see_global gives), the ball, stamina recovery (if the profile's referee recovers) and
+        the reset message."""
         lay = start_layout(self.rng, len(keepers), len(takers), self.region, slots=self.keepers)
         names = {v: k for k, v in self.sides.items()}
         cmds = []
@@ -131,7 +137,8 @@ class KeepawayCoach:
                 cmds.append(f"(move (player {names[side]} {unum}) {_num(x)} {_num(y)} {body:g} 0 0)")
         bx, by = lay.ball
         cmds.append(f"(move (ball) {_num(bx)} {_num(by)} 0 0 0)")
-        cmds.append("(recover)")
+        if self.rules.recover_at_reset:
+            cmds.append("(recover)")
         if announce:
             cmds.append(f"(say {RESET_MESSAGE})")
         self.judge.reset()

@@ -17,13 +17,18 @@ import json
 import math
 from pathlib import Path
 
+from coach.rules import DEFAULT_PROFILE
+
 BENCH_POLICIES = ("random", "hold", "handcoded", "handcoded-untuned")
 LABELS = {"random": "Random", "hold": "Always Hold", "handcoded": "Hand-coded",
           "handcoded-untuned": "Hand-coded (untuned)"}
 
 
-def bench_key(keepers: int, takers: int, field: float, taker_policy: str, synch: bool) -> str:
-    return f"{keepers}v{takers}-{field:g}m-{taker_policy}-{'synch' if synch else 'realtime'}"
+def bench_key(keepers: int, takers: int, field: float, taker_policy: str, synch: bool,
+              rules: str = DEFAULT_PROFILE) -> str:
+    """The configuration's name; a rules profile other than rcssserver 19's adds ``-<rules>``."""
+    tail = "" if rules == DEFAULT_PROFILE else f"-{rules}"
+    return f"{keepers}v{takers}-{field:g}m-{taker_policy}-{'synch' if synch else 'realtime'}{tail}"
 
 
 def key_of_run(run_dir: Path) -> str | None:
@@ -35,7 +40,7 @@ def key_of_run(run_dir: Path) -> str | None:
         return None
     try:
         return bench_key(run["keepers"], run["takers"], run["field"], run["taker_policy"],
-                         run["synch"])
+                         run["synch"], run.get("rules", DEFAULT_PROFILE))
     except KeyError:
         return None
 

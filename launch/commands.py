@@ -37,7 +37,7 @@ def server_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
         k, _, v = a.partition("=")
         params[k.removeprefix("server::")] = v
     return [sys.executable, "-m", "server", *(f"server::{k}={v}" for k, v in params.items()),
-            "--host", args.host, "--seed", str(args.seed),
+            "--rules", args.rules, "--host", args.host, "--seed", str(args.seed),
             "--think-timeout", f"{args.think_timeout:g}"]
 
 
@@ -47,7 +47,8 @@ def coach_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
     argv = [sys.executable, "-m", "coach", "--keepers", str(args.keepers),
             "--takers", str(args.takers), "--field", f"{args.field:g}",
             "--log", str(run_dir / "keepaway.kwy"), "--host", client_host(args),
-            "--port", str(args.port + 1), "--seed", str(process_seed(args.seed, 1))]
+            "--port", str(args.port + 1), "--seed", str(process_seed(args.seed, 1)),
+            "--rules", args.rules]
     if args.episodes is not None:
         argv += ["--episodes", str(args.episodes)]
     if args.sim_hours is not None:

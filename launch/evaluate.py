@@ -23,14 +23,16 @@ import sys
 from pathlib import Path
 from typing import Any, Callable
 
+from coach.rules import DEFAULT_PROFILE
 from launch import benchmarks
 from launch.kwy import read_kwy
 from launch.options import read_run_config
 from protocol.params import THINK_TIMEOUT, valid_think_timeout
 
-TASK_KEYS = ("keepers", "takers", "field", "taker_policy", "synch", "referee", "server_arg")
+TASK_KEYS = ("keepers", "takers", "field", "taker_policy", "synch", "referee", "server_arg",
+             "rules")
 """What must be the same in every evaluated run: the task itself (the server settings too)."""
-_TASK_DEFAULTS: dict[str, Any] = {"referee": "coach", "server_arg": []}
+_TASK_DEFAULTS: dict[str, Any] = {"referee": "coach", "server_arg": [], "rules": DEFAULT_PROFILE}
 """Values of keys that config.toml files older than these keys do not hold."""
 
 
@@ -81,7 +83,8 @@ def _argv(cfg: dict[str, Any], keeper_arg: list[str], a: argparse.Namespace, see
     t = task(cfg)
     argv = ["--keepers", str(t["keepers"]), "--takers", str(t["takers"]),
             "--field", f"{t['field']:g}", "--taker-policy", t["taker_policy"],
-            "--referee", t["referee"], "--keeper-policy", policy, "--no-learn",
+            "--referee", t["referee"], "--rules", t["rules"], "--keeper-policy", policy,
+            "--no-learn",
             "--episodes", str(a.episodes), "--seed", str(seed), "--port", str(a.port),
             "--think-timeout", f"{a.think_timeout:g}", "--run-dir", str(run_dir), "--quiet"]
     if not t["synch"]:

@@ -14,6 +14,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from coach.rules import DEFAULT_PROFILE, PROFILES
 from protocol.params import THINK_TIMEOUT, valid_think_timeout
 
 KEEPER_POLICIES = ("learned", "handcoded", "handcoded-untuned", "hold", "random")
@@ -81,6 +82,10 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     m.add_argument("--realtime", dest="synch", action="store_false",
                    help="real-time mode: 100 ms per cycle")
     g.add_argument("--seed", type=int, help="base seed (default: drawn and recorded)")
+    g.add_argument("--rules", choices=PROFILES, default=DEFAULT_PROFILE,
+                   help="rules profile of the server and the referee: rcssserver19 (default), "
+                        "or 2005, rcssserver 9.4.5 as the paper's experiments ran on it "
+                        "(docs/rules-2005.md)")
     g.add_argument("--referee", choices=("coach", "server"), default="coach",
                    help="who runs the episodes: our coach process over the trainer port "
                         "(default), or the server's built-in keepaway referee")
@@ -146,7 +151,7 @@ def config_dict(args: argparse.Namespace, commands: dict[str, list[str]]) -> dic
         "sim_hours": args.sim_hours if args.sim_hours is not None else -1.0,
         "port": args.port, "host": args.host,
         "external_keepers": args.external_keepers, "external_takers": args.external_takers,
-        "max_restarts": args.max_restarts, "referee": args.referee,
+        "max_restarts": args.max_restarts, "referee": args.referee, "rules": args.rules,
         "load_weights": str(args.load_weights or ""),
         "freeze_keepers": list(args.freeze_keepers),
         "server_arg": list(args.server_arg), "keeper_arg": list(args.keeper_arg),

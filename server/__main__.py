@@ -1,4 +1,9 @@
-"""``python -m server [server::NAME=VALUE | player::NAME=VALUE ...] [--host H] [--seed S]``
+"""``python -m server [server::NAME=VALUE | player::NAME=VALUE ...] [--host H] [--seed S]
+[--rules rcssserver19|2005]``
+
+``--rules`` picks the rules profile (server.rules; docs/rules-2005.md): rcssserver 19 by
+default, or ``2005``, rcssserver 9.4.5's defaults, keepaway referee and noise; the command
+line's parameters are applied after the profile's.
 
 Besides rcssserver's parameters, ``server::max_clients_per_address``,
 ``server::max_datagrams_per_cycle`` and ``server::max_datagrams_per_second`` set our own
@@ -17,6 +22,7 @@ import sys
 from protocol.params import ParamError, apply_overrides
 
 from .limits import split_overrides
+from .rules import DEFAULT, PROFILES
 
 
 def _args(argv: list[str] | None) -> argparse.Namespace:
@@ -30,6 +36,10 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
                          "server::max_datagrams_per_cycle=N (64), "
                          "server::max_datagrams_per_second=N (1000); 0 = unlimited")
     ap.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
+    ap.add_argument("--rules", choices=tuple(PROFILES), default=DEFAULT.name,
+                    help="rules profile: rcssserver19 (default) or 2005, rcssserver 9.4.5 as "
+                         "the keepaway paper ran it: its parameter defaults, keepaway referee, "
+                         "no ball-stuck referee, square noise (docs/rules-2005.md)")
     ap.add_argument("--seed", type=int, default=None, help="random seed (default: a fresh one)")
     ap.add_argument("--max-missed", type=int, default=20, metavar="N",
                     help="synchronous mode: shut down after more than N consecutive missed "
@@ -58,8 +68,9 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
 
 def main(argv: list[str] | None = None) -> int:
     a = _args(argv)
+    rules = PROFILES[a.rules]
     try:
-        params, limits = split_overrides(a.params)
+        params, limits = split_overrides(rules.overrides() + a.params)
         sp, pp = apply_overrides(params)
     except ParamError as e:
         print(f"server: {e}", file=sys.stderr)
@@ -76,7 +87,8 @@ def main(argv: list[str] | None = None) -> int:
 
     async def run() -> None:
         server = Server(sp, pp, seed, a.host, a.max_missed, limits=limits,
-                        think_timeout=a.think_timeout, busy_wait_us=a.busy_wait_us)
+                        think_timeout=a.think_timeout, busy_wait_us=a.busy_wait_us,
+                        rules=rules)
         server.logs = Logs(server.world)
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGTERM, signal.SIGINT):

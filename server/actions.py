@@ -148,7 +148,14 @@ def kick(world: World, p: Player, power: float, direction: float) -> None:
     a = radians(direction) + radians(p.body)
     ax = eff * cos(a)
     ay = eff * sin(a)
-    if p.kick_rand > 0.0:
+    if p.kick_rand > 0.0 and world.rules.square_noise:
+        # rcssserver 9.4.5 (player.cc, Player::kick): drand(-m, m) on each axis,
+        # m = kick_rand * power / maxpower
+        m = p.kick_rand * power / sp.maxpower
+        rng = world.rng_action
+        ax += rng.uniform(-m, m)
+        ay += rng.uniform(-m, m)
+    elif p.kick_rand > 0.0:
         pos_rate = 0.5 + 0.25 * (dir_diff / pi + dist_ball / km)
         bspeed = sqrt(ball.vx * ball.vx + ball.vy * ball.vy)
         speed_rate = 0.5 + 0.5 * (bspeed / (sp.ball_speed_max * sp.ball_decay))

@@ -37,6 +37,8 @@ from .see_ahead import SeesAhead, Twin
 from .limits import REFUSED, LimitParams, Limits
 from .network import Endpoint, Session, clip, open_session_socket, open_wellknown
 from .referees import standard_referees
+from .rules import DEFAULT as DEFAULT_RULES
+from .rules import ServerRules
 from .world import World
 
 
@@ -62,7 +64,7 @@ class Server:
                  max_missed: int = 20, logs: Any = None,
                  limits: LimitParams | None = None,
                  think_timeout: float = THINK_TIMEOUT,
-                 busy_wait_us: float = 0.0) -> None:
+                 busy_wait_us: float = 0.0, rules: ServerRules = DEFAULT_RULES) -> None:
         self.sp = sp
         self.host = host
         self.max_missed = max_missed
@@ -70,7 +72,7 @@ class Server:
         self.limits = Limits(limits if limits is not None else LimitParams())
         hetero_seed = pp.random_seed if pp.random_seed >= 0 else seed
         types = generate_player_types(sp, pp, hetero_seed)
-        self.world = World(sp, pp, types, seed)
+        self.world = World(sp, pp, types, seed, rules)
         self.world.referees.extend(standard_referees(self.world))
         self.logs = logs
         self.loop: asyncio.AbstractEventLoop | None = None

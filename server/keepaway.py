@@ -1,5 +1,6 @@
 """The server's built-in keepaway referee (``server::keepaway=true``), rcssserver's
-``KeepawayRef``, applying the rules of :mod:`coach.rules`.
+``KeepawayRef``, applying the rules of :mod:`coach.rules` (those of the world's rules profile,
+``World.rules.keepaway``).
 
 The server registers one instance: ``world.referees.append(KeepawayReferee(world))``.  The
 core calls ``analyse(world)`` after every step; play-mode changes made through
@@ -28,7 +29,8 @@ class KeepawayReferee:
     def __init__(self, world: "World") -> None:
         sp = world.sp
         self.region = Region(sp.keepaway_length, sp.keepaway_width)
-        self.judge = EpisodeJudge(self.region, sp.kickable_area)
+        self.rules = world.rules.keepaway
+        self.judge = EpisodeJudge.of(self.region, self.rules, sp)
         self.episode = 0
         self.start_time = 0
         self.keepers = 0
@@ -82,7 +84,8 @@ class KeepawayReferee:
 
     def reset_field(self, world: "World") -> None:
         """Start layout (keepers rotated over three corners, takers in the fourth), ball 4 m in
-        from its corner, velocities zeroed, body directions kept, stamina recovered."""
+        from its corner, velocities zeroed, body directions kept, stamina recovered (if the
+        profile's referee does)."""
         keepers = [p for p in world.players if p.enabled and p.side == "l"]
         takers = [p for p in world.players if p.enabled and p.side == "r"]
         lay = start_layout(world.rng_referee, len(keepers), len(takers), self.region,
@@ -91,7 +94,8 @@ class KeepawayReferee:
             p.x, p.y = x, y
             p.vx = p.vy = p.ax = p.ay = 0.0
         place_ball(world, *lay.ball)
-        world.recover_all()
+        if self.rules.recover_at_reset:
+            world.recover_all()
         self.judge.reset()
 
     def close(self, world: "World") -> str | None:

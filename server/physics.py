@@ -271,12 +271,18 @@ def _inc(world: World, o) -> None:
             vx *= f
             vy *= f
     if randp > 0.0:
-        # rng.uniform(0, maxrnd) and rng.uniform(-pi, pi), spelt out (a + (b - a) * random())
         rnd = world.rng_move.random
-        r = 0.0 + randp * sqrt(vx * vx + vy * vy) * rnd()
-        a = -pi + _TWO_PI * rnd()
-        vx += r * cos(a)
-        vy += r * sin(a)
+        if world.rules.square_noise:
+            # rcssserver 9.4.5 (object.C, MPObject::noise): drand(-r, r) on each axis
+            r = randp * sqrt(vx * vx + vy * vy)
+            vx += -r + 2.0 * r * rnd()
+            vy += -r + 2.0 * r * rnd()
+        else:
+            # rng.uniform(0, maxrnd) and rng.uniform(-pi, pi), spelt out (a + (b - a) * random())
+            r = 0.0 + randp * sqrt(vx * vx + vy * vy) * rnd()
+            a = -pi + _TWO_PI * rnd()
+            vx += r * cos(a)
+            vy += r * sin(a)
     if sp.wind_rand >= EPS:
         o.vx = vx
         o.vy = vy

@@ -24,6 +24,9 @@ from __future__ import annotations
 import random
 from typing import TYPE_CHECKING, Any, Iterator
 
+from server.rules import DEFAULT as DEFAULT_RULES
+from server.rules import ServerRules
+
 if TYPE_CHECKING:  # pragma: no cover
     from protocol.params import PlayerParam, PlayerType, ServerParam
 
@@ -260,12 +263,14 @@ class World:
         "team_l", "team_r", "team_size", "score_l", "score_r", "ball_holder", "referees",
         "says", "coach_says", "referee_out",
         "rng_move", "rng_action", "rng_order", "rng_see", "rng_see_late", "rng_hear",
-        "rng_referee", "rng_collide", "_kicked_off", "on_pitch", "see_changed",
+        "rng_referee", "rng_collide", "_kicked_off", "on_pitch", "see_changed", "rules",
     )
 
     def __init__(self, sp: "ServerParam", pp: "PlayerParam", types: "list[PlayerType]",
-                 seed: int) -> None:
+                 seed: int, rules: ServerRules = DEFAULT_RULES) -> None:
         self.sp = sp
+        self.rules = rules
+        """The rules profile (server.rules): which rcssserver's referee and noise to play."""
         self.pp = pp
         self.types = types
         self.seed = seed

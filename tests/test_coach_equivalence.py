@@ -75,7 +75,7 @@ class SideBySide:
         self.builtin_kwy = directory / "builtin.kwy"
         self.coach_kwy = directory / "coach.kwy"
         self.coach = KeepawayCoach(self.region, KwyWriter(self.coach_kwy), random.Random(seed),
-                                   keepers + takers, w.sp.kickable_area)
+                                   keepers + takers, w.sp)
         self.trainer, _replies = accept_trainer(w, b"(init (version 15))\0", False)
         self.heard: list[str] = []
         self.layouts: list[tuple] = []
