@@ -4,14 +4,18 @@ import random
 
 import pytest
 
-from coach.rules import (KICKABLE_AREA, TURNOVER_TIME, EpisodeJudge, KwyWriter, KwyReader, Region,
-                         kwy_header, kwy_line, start_layout)
+from coach.rules import (EpisodeJudge, KwyWriter, KwyReader, Region, kwy_header, kwy_line,
+                         start_layout)
 from tests.shared import CONFORMANCE
 
 CONF = CONFORMANCE
 
 R = Region(20, 20)
 FAR = (9.0, 9.0)
+TURNOVER = 4
+"""rcssserver 19's KeepawayRef: counted taker cycles before ``t`` (literal, not the module's)."""
+KICKABLE = 1.085
+"""Its taker radius: kickable_margin 0.7 + player_size 0.3 + ball_size 0.085 (server defaults)."""
 
 
 def test_region_is_strict_and_centred():
@@ -33,7 +37,7 @@ def test_taken_after_four_counted_cycles_not_consecutive():
     j = EpisodeJudge(R)
     ball = (0.0, 0.0)
     near = (0.5, 0.0)
-    for i in range(TURNOVER_TIME):
+    for i in range(TURNOVER):
         if i:
             # a cycle with nobody near keeps the count
             assert j.judge(ball, [FAR], [FAR]) is None
@@ -56,9 +60,9 @@ def test_keeper_alone_resets_counter_but_contested_ball_counts():
 
 def test_kickable_area_is_strict():
     j = EpisodeJudge(R)
-    j.judge((0.0, 0.0), [], [(KICKABLE_AREA, 0.0)])
+    j.judge((0.0, 0.0), [], [(KICKABLE, 0.0)])
     assert j.take_count == 0
-    j.judge((0.0, 0.0), [], [(KICKABLE_AREA - 1e-6, 0.0)])
+    j.judge((0.0, 0.0), [], [(KICKABLE - 1e-6, 0.0)])
     assert j.take_count == 1
 
 

@@ -104,12 +104,12 @@ def test_figure6_generalisation_from_one_example():
         return float(agent.q_values([x + 0.5])[0])
 
     for x in np.linspace(7.51, 8.49, 7):
-        assert predict(x) == pytest.approx(8.0)           # all 8 tiles shared: 16 * 0.5
+        assert predict(x) == 8.0                          # all 8 tiles shared: 16 * 0.5
     for x in np.linspace(14.51, 15.49, 5):
-        assert predict(x) == pytest.approx(1.0)           # one tile shared: 1/8 of 8
+        assert predict(x) == 1.0                          # one tile shared: 1/8 of 8
     for k in range(8):                                    # proportional in between, both sides
-        assert predict(8.0 + k + 0.2) == pytest.approx(8.0 - k)
-        assert predict(8.0 - k - 0.2) == pytest.approx(8.0 - k)
+        assert predict(8.0 + k + 0.2) == 8.0 - k
+        assert predict(8.0 - k - 0.2) == 8.0 - k
     assert predict(16.0 + 0.2) == 0.0 and predict(-0.2) == 0.0
 
 

@@ -118,10 +118,21 @@ def test_trainer_missing_nul_warns(trainer_world):
                                             b"(ok check_ball 0 in_field)\0"]
 
 
-def test_trainer_binary_garbage_never_raises(trainer_world):
+def test_trainer_binary_garbage_is_refused_and_changes_nothing(trainer_world):
     t, w = trainer_world
-    for data in (b"\xff\xfe(\x00", b"(" * 9000, b"(move (ball) 1e999 nan)", b"(move (player \xff 1) 1 1)"):
-        t.handle(w, data)
+    before = [(p.x, p.y) for p in w.players]
+    unterminated = b"(warning message_not_null_terminated)\0"
+    for data, error in ((b"\xff\xfe(\x00", b"(error illegal_command_form)\0"),
+                        (b"(" * 9000, b"(error illegal_command_form)\0"),
+                        (b"(move (ball) 1e999 nan)", b"(error illegal_object_form)\0")):
+        replies = t.handle(w, data)
+        assert replies[-1] == error and replies[:-1] in ([], [unterminated]), (data[:20], replies)
+    # a player of a team nobody has: nothing to move (a single answer, no exception)
+    assert len(t.handle(w, b"(move (player \xff 1) 1 1)")) == 2
+    assert (w.ball.x, w.ball.y) == (0.0, 0.0)
+    assert [(p.x, p.y) for p in w.players] == before
+    assert run(t, w, "(move (ball) 1 2)") == ["(ok move)"]  # the session still works
+    assert (w.ball.x, w.ball.y) == (1.0, 2.0)
 
 
 def test_trainer_refusals():
