@@ -23,7 +23,7 @@ import random
 import signal
 import sys
 
-from coach.rules import DEFAULT_PROFILE, KEEPAWAY_RULES, PROFILES, KwyWriter, Region, RunBound
+from coach.rules import DEFAULT_PROFILE, KwyWriter, Region, RunBound, keepaway_rules, rules_name
 from coach.runner import OPENING, KeepawayCoach
 from coach.session import SessionError, TrainerSession
 
@@ -47,9 +47,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                     help="end the game after the episode that completes H simulated hours")
     ap.add_argument("--connect-timeout", type=float, default=60.0)
     ap.add_argument("--verbose", action="store_true", help="episode lines on stderr")
-    ap.add_argument("--rules", choices=PROFILES, default=DEFAULT_PROFILE,
+    ap.add_argument("--rules", type=rules_name, default=DEFAULT_PROFILE, metavar="RULES",
                     help="the keepaway referee of this rules profile (default rcssserver19; "
-                         "2005: rcssserver 9.4.5's)")
+                         "2005 or 2005:referee,...: rcssserver 9.4.5's)")
     return ap.parse_args(argv)
 
 
@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
                           args.wait_players if args.wait_players is not None
                           else args.keepers + args.takers,
                           session.sp, _say if args.verbose else None,
-                          RunBound(args.episodes, args.sim_hours), KEEPAWAY_RULES[args.rules])
+                          RunBound(args.episodes, args.sim_hours), keepaway_rules(args.rules))
     for cmd in OPENING:
         session.send(cmd)
     if args.verbose:

@@ -53,6 +53,36 @@ KEEPAWAY_RULES = {"rcssserver19": RULES_19, "2005": RULES_2005}
 """The keepaway referee of each rules profile (``--rules`` of the server, coach and launcher)."""
 PROFILES = tuple(KEEPAWAY_RULES)
 
+PARTS_2005 = ("referee", "dash", "defaults", "ballstuck", "noise")
+"""The 2005 profile's differences from rcssserver 19, each selectable alone to measure it:
+``--rules 2005:referee`` (9.4.5's keepaway referee), ``dash`` (negative dashes), ``defaults``
+(9.4.5's parameter values), ``ballstuck`` (no ball-stuck referee), ``noise`` (square noise);
+several as ``2005:dash,noise``.  ``2005`` is all of them (server.rules holds what each sets)."""
+
+
+def rules_parts(name: str) -> frozenset[str]:
+    """The 2005 parts a rules name selects: none for rcssserver19, all for 2005, the listed
+    ones for ``2005:PART,...``; ValueError for anything else."""
+    if name == DEFAULT_PROFILE:
+        return frozenset()
+    base, sep, tail = name.partition(":")
+    parts = frozenset(tail.split(",")) if sep else frozenset(PARTS_2005)
+    if base != "2005" or not parts <= set(PARTS_2005):
+        raise ValueError(f"unknown rules {name!r}: rcssserver19, 2005 or "
+                         f"2005:{','.join(PARTS_2005)} (any of them)")
+    return parts
+
+
+def rules_name(name: str) -> str:
+    """``name`` if it names rules (argparse's ``type`` for ``--rules``)."""
+    rules_parts(name)
+    return name
+
+
+def keepaway_rules(name: str) -> KeepawayRules:
+    """The keepaway referee of a rules name: 9.4.5's if it selects the ``referee`` part."""
+    return RULES_2005 if "referee" in rules_parts(name) else RULES_19
+
 TURNOVER_TIME = RULES_19.turnover_time
 """rcssserver 19's count of taker cycles after which the episode ends ``t``."""
 

@@ -26,8 +26,9 @@ LABELS = {"random": "Random", "hold": "Always Hold", "handcoded": "Hand-coded",
 
 def bench_key(keepers: int, takers: int, field: float, taker_policy: str, synch: bool,
               rules: str = DEFAULT_PROFILE) -> str:
-    """The configuration's name; a rules profile other than rcssserver 19's adds ``-<rules>``."""
-    tail = "" if rules == DEFAULT_PROFILE else f"-{rules}"
+    """The configuration's name; rules other than rcssserver 19's add ``-<rules>`` (``2005``,
+    ``2005-referee+noise``)."""
+    tail = "" if rules == DEFAULT_PROFILE else "-" + rules.replace(":", "-").replace(",", "+")
     return f"{keepers}v{takers}-{field:g}m-{taker_policy}-{'synch' if synch else 'realtime'}{tail}"
 
 

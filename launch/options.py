@@ -14,7 +14,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from coach.rules import DEFAULT_PROFILE, PROFILES
+from coach.rules import DEFAULT_PROFILE, rules_name
 from protocol.params import THINK_TIMEOUT, valid_think_timeout
 
 KEEPER_POLICIES = ("learned", "handcoded", "handcoded-untuned", "hold", "random")
@@ -82,10 +82,10 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     m.add_argument("--realtime", dest="synch", action="store_false",
                    help="real-time mode: 100 ms per cycle")
     g.add_argument("--seed", type=int, help="base seed (default: drawn and recorded)")
-    g.add_argument("--rules", choices=PROFILES, default=DEFAULT_PROFILE,
+    g.add_argument("--rules", type=rules_name, default=DEFAULT_PROFILE, metavar="RULES",
                    help="rules profile of the server and the referee: rcssserver19 (default), "
-                        "or 2005, rcssserver 9.4.5 as the paper's experiments ran on it "
-                        "(docs/rules-2005.md)")
+                        "or 2005, rcssserver 9.4.5 as the paper's experiments ran on it, or "
+                        "some of its parts, e.g. 2005:referee,noise (docs/rules-2005.md)")
     g.add_argument("--referee", choices=("coach", "server"), default="coach",
                    help="who runs the episodes: our coach process over the trainer port "
                         "(default), or the server's built-in keepaway referee")

@@ -22,7 +22,9 @@ import sys
 from protocol.params import ParamError, apply_overrides
 
 from .limits import split_overrides
-from .rules import DEFAULT, PROFILES
+from coach.rules import rules_name
+
+from .rules import DEFAULT, server_rules
 
 
 def _args(argv: list[str] | None) -> argparse.Namespace:
@@ -36,10 +38,11 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
                          "server::max_datagrams_per_cycle=N (64), "
                          "server::max_datagrams_per_second=N (1000); 0 = unlimited")
     ap.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
-    ap.add_argument("--rules", choices=tuple(PROFILES), default=DEFAULT.name,
+    ap.add_argument("--rules", type=rules_name, default=DEFAULT.name, metavar="RULES",
                     help="rules profile: rcssserver19 (default) or 2005, rcssserver 9.4.5 as "
                          "the keepaway paper ran it: its parameter defaults, keepaway referee, "
-                         "no ball-stuck referee, square noise (docs/rules-2005.md)")
+                         "negative dashes, no ball-stuck referee, square noise; or some of "
+                         "these, e.g. 2005:referee,noise (docs/rules-2005.md)")
     ap.add_argument("--seed", type=int, default=None, help="random seed (default: a fresh one)")
     ap.add_argument("--max-missed", type=int, default=20, metavar="N",
                     help="synchronous mode: shut down after more than N consecutive missed "
@@ -68,7 +71,7 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
 
 def main(argv: list[str] | None = None) -> int:
     a = _args(argv)
-    rules = PROFILES[a.rules]
+    rules = server_rules(a.rules)
     try:
         params, limits = split_overrides(rules.overrides() + a.params)
         sp, pp = apply_overrides(params)

@@ -16,7 +16,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from coach.rules import DEFAULT_PROFILE, KEEPAWAY_RULES, KeepawayRules
+from coach.rules import DEFAULT_PROFILE, PARTS_2005, KeepawayRules, keepaway_rules, rules_parts
+from coach.rules import PROFILES as PROFILE_NAMES
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,26 +39,32 @@ class ServerRules:
 
 
 PARAMS_2005 = {
-    # src/param.h and src/serverparam.C (setDefaults) of rcssserver 9.4.5
-    "ball_speed_max": "2.7",      # BALL_SPEED_MAX
-    "player_speed_max": "1.2",    # PLAYER_SPEED_MAX
-    "stamina_max": "4000",        # STAMINA_MAX
-    "kick_rand": "0",             # KICK_RAND
-    "catchable_area_l": "2",      # GOALIE_CATCHABLE_AREA_LENGTH
-    "drop_ball_time": "200",      # DROP_TIME
-    "min_dash_power": "-100",     # MINPOWER: NormalizeDashPower clamps to [minpower, maxpower]
-    # no such parameter or rule in 9.4.5: the default type has no extra stamina
-    # (hetroplayer.C: extra_stamina = extra_stamina_delta_min = 0), stamina has no capacity,
-    # and there is no BallStuckRef (field.C registers FreeKick, Touch, Catch, Keepaway, Penalty)
-    "extra_stamina": "0",
-    "stamina_capacity": "-1",
-    "ball_stuck_area": "0",
+    # src/param.h and src/player.cc of rcssserver 9.4.5: NormalizeDashPower clamps a dash to
+    # [minpower, maxpower] = [-100, 100]
+    "dash": {"min_dash_power": "-100"},
+    # src/param.h and src/serverparam.C (setDefaults); the default type has no extra stamina
+    # (src/hetroplayer.C: extra_stamina_delta_min, 0) and stamina no capacity (no such parameter)
+    "defaults": {"ball_speed_max": "2.7", "player_speed_max": "1.2", "stamina_max": "4000",
+                 "kick_rand": "0", "catchable_area_l": "2", "drop_ball_time": "200",
+                 "extra_stamina": "0", "stamina_capacity": "-1"},
+    # no BallStuckRef: src/field.C registers the FreeKick, Touch, Catch, Keepaway and Penalty
+    # referees only
+    "ballstuck": {"ball_stuck_area": "0"},
 }
+"""The parameter values of each part of the 2005 profile (coach.rules.PARTS_2005)."""
 
-PROFILES: dict[str, ServerRules] = {
-    "rcssserver19": ServerRules("rcssserver19", KEEPAWAY_RULES["rcssserver19"]),
-    "2005": ServerRules("2005", KEEPAWAY_RULES["2005"], PARAMS_2005, square_noise=True),
-}
-"""Every profile by name; the names are coach.rules.PROFILES."""
+
+def server_rules(name: str) -> ServerRules:
+    """The profile a rules name selects (coach.rules.rules_parts); ValueError if none."""
+    parts = rules_parts(name)
+    params: dict[str, str] = {}
+    for part in PARTS_2005:
+        if part in parts:
+            params.update(PARAMS_2005.get(part, {}))
+    return ServerRules(name, keepaway_rules(name), params, square_noise="noise" in parts)
+
+
+PROFILES: dict[str, ServerRules] = {name: server_rules(name) for name in PROFILE_NAMES}
+"""The two whole profiles by name."""
 
 DEFAULT = PROFILES[DEFAULT_PROFILE]

@@ -22,6 +22,7 @@ from protocol.params import PlayerParam, ServerParam, apply_overrides, generate_
 from server import actions, physics
 from server.keepaway import KeepawayReferee
 from server.rules import PROFILES as SERVER_PROFILES
+from server.rules import server_rules
 from server.trainer import set_play_mode
 from server.world import World
 from tests.test_monitor_show import keepaway_teams
@@ -42,6 +43,24 @@ def world_of(profile: str, **over) -> World:
 def test_profiles_have_the_same_names_everywhere():
     assert PROFILES == ("rcssserver19", "2005") == tuple(SERVER_PROFILES)
     assert all(SERVER_PROFILES[n].keepaway is KEEPAWAY_RULES[n] for n in PROFILES)
+
+
+def test_each_part_of_2005_alone():
+    """``2005:PART`` selects one difference; all parts together are the 2005 profile."""
+    ref = server_rules("2005:referee")
+    assert (ref.keepaway.turnover_time, ref.params, ref.square_noise) == (5, {}, False)
+    noise = server_rules("2005:noise")
+    assert (noise.keepaway.turnover_time, noise.params, noise.square_noise) == (4, {}, True)
+    assert server_rules("2005:dash").params == {"min_dash_power": "-100"}
+    assert server_rules("2005:ballstuck").params == {"ball_stuck_area": "0"}
+    assert server_rules("2005:defaults").params["ball_speed_max"] == "2.7"
+    every = server_rules("2005:referee,dash,defaults,ballstuck,noise")
+    whole = SERVER_PROFILES["2005"]
+    assert (every.keepaway, every.params, every.square_noise) == \
+        (whole.keepaway, whole.params, whole.square_noise)
+    for bad in ("2006", "2005:", "2005:referee,wind", "rcssserver19:dash"):
+        with pytest.raises(ValueError):
+            server_rules(bad)
 
 
 @pytest.mark.parametrize("profile, turnover, radius", [("rcssserver19", 4, 1.085),
