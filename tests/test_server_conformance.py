@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import re
+from copy import deepcopy
 from pathlib import Path
 
 import pytest
@@ -110,7 +111,14 @@ def _check_fullstate(world: World, msg: str, where: str, errors: list[str]) -> N
                 errors.append(f"{where}: {obj[0]} {label} {m!r} vs {t}")
 
 
-def replay(path: Path) -> tuple[int, list[str]]:
+def replay(path: Path, on_see=None) -> tuple[int, list[str]]:
+    """Replay one capture; (values checked, mismatches).
+
+    ``on_see`` is an object with ``compose(world, player)`` and ``judge(composed, see, where,
+    errors)``, ``composed`` being the list of what compose returned for that player in each
+    state the see can show.  rcssserver sends a see on its own timer: one stamped N shows step
+    N, before or after the think phase of N (after it, with what acted at once: the trainer's
+    moves, a kick's or tackle's flag), even when it arrives after the next step."""
     text = path.read_text()
     sp, pp = apply_overrides(_server_args(text))
     world = World(sp, pp, generate_player_types(sp, PlayerParam(), 1), seed=1)
@@ -119,6 +127,8 @@ def replay(path: Path) -> tuple[int, list[str]]:
     thinking = False
     pending: list = []
     trainer = Trainer(15.0)
+    composed: dict[tuple[str, int], list] = {}
+    sees: list[tuple[str, int, str, str]] = []
     checked = 0
     errors: list[str] = []
     for line in text.splitlines():
@@ -140,10 +150,13 @@ def replay(path: Path) -> tuple[int, list[str]]:
             thinking = True
             continue
         kind = msg[1:msg.find(" ")] if " " in msg else msg
-        stamp = int(msg.split(" ", 2)[1]) if kind in ("sense_body", "see_global", "fullstate") else -1
+        stamp = (int(msg.split(" ", 2)[1])
+                 if kind in ("sense_body", "see_global", "fullstate", "see") else -1)
         if stamp > world.time or (stamp == 0 and thinking):
             # Commands are logged per client and may precede other clients' sensor lines of the
             # previous step: apply a think phase's commands only when its step comes.
+            if on_see is not None and pending:
+                _compose_after_commands(world, clients, pending, trainer, on_see, composed)
             for p, cmd in pending:
                 if p is None:
                     trainer.handle(world, cmd.encode() + b"\0")
@@ -155,6 +168,8 @@ def replay(path: Path) -> tuple[int, list[str]]:
             bodies = {}
             for name, p in clients.items():
                 bodies[name] = sense_body_message(world, p)[:-1].decode()
+                if on_see is not None:
+                    composed[name, world.time] = [on_see.compose(world, p)]
                 p.collided = 0
             thinking = False
         where = f"{path.name}:{_t} {who}"
@@ -167,7 +182,27 @@ def replay(path: Path) -> tuple[int, list[str]]:
         elif kind == "fullstate":
             _check_fullstate(world, msg, where, errors)
             checked += 1
+        elif kind == "see" and on_see is not None and who in clients and stamp > 0:
+            sees.append((who, stamp, msg, where))  # (time 0 spans the setup: not one state)
+    for who, stamp, msg, where in sees:  # once the states after each think phase are known too
+        on_see.judge(composed[who, stamp], msg, where, errors)
+        checked += 1
     return checked, errors
+
+
+def _compose_after_commands(world, clients, pending, trainer, on_see, composed) -> None:
+    """Add to ``composed`` every player's see in the state after this think phase's commands
+    and before the step (on a copy: the replay itself applies them at the step)."""
+    copy = deepcopy((world, clients, trainer))
+    w, cs, tr = copy
+    index = {id(p): q for p, q in zip(clients.values(), cs.values())}
+    for p, cmd in pending:
+        if p is None:
+            tr.handle(w, cmd.encode() + b"\0")
+        else:
+            commands.execute(w, index[id(p)], cmd.encode() + b"\0")
+    for name, p in cs.items():
+        composed.setdefault((name, w.time), []).append(on_see.compose(w, p))
 
 
 @pytest.mark.parametrize("name", FILES)
