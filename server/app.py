@@ -33,7 +33,6 @@ from . import commands, hear, monitor, physics, roster, see, see_timing, trainer
 from .fullstate import fullstate_message
 from .body import sense_body_message
 from .busywait import BusyWait
-from .see_ahead import SeesAhead, Twin
 from .limits import REFUSED, LimitParams, Limits
 from .network import Endpoint, Session, clip, open_session_socket, open_wellknown
 from .referees import standard_referees
@@ -101,9 +100,6 @@ class Server:
         self._timeout: asyncio.TimerHandle | None = None
         self._deadline = 0.0
         self._post_think: list[str] = []
-        self._ahead: SeesAhead | None = None
-        """The sees due after the last think, composed while the clients think."""
-        self._twin = Twin()
         self.missed_in_row = 0
         self.held = roster.HeldInits()
         self.busy = BusyWait(busy_wait_us)
@@ -375,8 +371,6 @@ class Server:
             if len(data) > 8192:
                 s.send(TOO_LONG)
                 return
-            if s.kind != "player" and data != commands.DONE:
-                world.see_changed = True  # a trainer's, coach's or monitor's command may show
             logs = self.logs
             if logs is not None and logs.rcl is None:
                 logs = None
@@ -581,63 +575,13 @@ class Server:
             if fs:
                 s.send(fs)
 
-    def event(self, ev: str, rng: Any = None) -> None:
-        """One timed event of a cycle: a non-synch visual tick or the synch-see moment, its see
-        noise drawn from ``rng`` (default ``World.rng_see``)."""
+    def event(self, ev: str) -> None:
+        """One timed event of a cycle: a non-synch visual tick or the synch-see moment."""
         world = self.world
-        if rng is None:
-            rng = world.rng_see
+        rng = world.rng_see
         for s, is_see in see_timing.sees_of_event(ev, self.active, self.active_players,
                                                   self._thinking_coaches()):
             s.send(see.see_message(world, s.obj, rng) if is_see else s.obj.see_global(world))
-
-    # ------------------------------------------------------------------ sees composed ahead
-
-    def _plan_ahead(self) -> None:
-        """After a synchronous cycle's (think)s: compose the sees its post-think events will
-        send, while the clients think (server.see_ahead)."""
-        self._drop_ahead()
-        if not (self._post_think and self.synch):
-            return
-        self.world.see_changed = False
-        ahead = None
-        try:
-            ahead = SeesAhead(self.world, self._post_think, self.active, self.active_players,
-                              self._thinking_coaches(), self._twin)
-            ahead.compose()
-        except Exception as e:  # composed again at their moment (and logged again if it fails)
-            _log(f"server: error composing the sees after the think of {self.world.time}: {e!r}")
-            if ahead is not None:
-                ahead.drop()
-            return
-        self._ahead = ahead
-
-    def _drop_ahead(self) -> None:
-        if self._ahead is not None:
-            self._ahead.drop()
-            self._ahead = None
-
-    def _post_think_sees(self) -> None:
-        """The sees of the visual ticks after the last think: those composed ahead if they
-        still hold (no command since could show in them, and neither the events, which a
-        kick-off clears, nor the players changed), else composed now."""
-        ahead, self._ahead = self._ahead, None
-        if ahead is not None:
-            sends = (ahead.due() if not self.world.see_changed
-                     and ahead.events is self._post_think
-                     and ahead.players is self.active_players else None)
-            if sends is not None:
-                for s, data in sends:
-                    s.send(data)
-                return
-            ahead.drop()
-        if self._post_think:
-            late = self._twin.recorder(self.world)
-            try:
-                for ev in self._post_think:
-                    self.event(ev, late)
-            finally:  # what was drawn before an error was drawn all the same
-                self._twin.follow(late)
 
     def send_see_global(self) -> None:
         world = self.world
@@ -663,7 +607,6 @@ class Server:
         finally:
             for s in burst:
                 s.release()
-        self._plan_ahead()
 
     def _synch_cycle(self) -> None:
         self.thinking = False
@@ -676,7 +619,8 @@ class Server:
                         self._init_player(addr, team, version, goalie)
             self.run_buffered()
             self._restart_visual_timer()
-            self._post_think_sees()
+            for ev in self._post_think:  # the visual ticks after the last think
+                self.event(ev)
             events = self._advance()
             pre: list[str] = []
             after = pre

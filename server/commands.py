@@ -19,9 +19,9 @@ from .world import Player, World
 ILLEGAL = b"(error illegal_command_form)\0"
 NOT_NULL = b"(warning message_not_null_terminated)\0"
 DONE = b"(done)\0"
-_CACHE: dict[bytes, tuple[tuple, bool, bool]] = {}
+_CACHE: dict[bytes, tuple[tuple, bool]] = {}
 """Per datagram content: the (handler, command) pairs to run (commands with a handler and only
-finite numbers), whether a syntax error follows them, and whether they are all ``UNSEEN``.
+finite numbers) and whether a syntax error follows them.
 Agents repeat the same commands and parse results are immutable, so a repeated datagram is
 neither parsed nor checked again."""
 _CACHE_SIZE = 4096
@@ -30,7 +30,7 @@ _CACHE_MAX_LEN = 256
 not be able to hold megabytes in the cache."""
 
 
-def _plan(data: bytes) -> tuple[tuple, bool, bool]:
+def _plan(data: bytes) -> tuple[tuple, bool]:
     parsed = pc.parse_commands(data)
     steps = []
     plain = parsed.plain
@@ -38,8 +38,7 @@ def _plan(data: bytes) -> tuple[tuple, bool, bool]:
         handler = _HANDLERS.get(type(cmd))
         if handler is not None and (plain or pc.is_finite(cmd)):
             steps.append((handler, cmd))
-    unseen = all(type(cmd) in UNSEEN for _h, cmd in steps)
-    return tuple(steps), parsed.error is not None, unseen
+    return tuple(steps), parsed.error is not None
 
 
 def execute(world: World, p: Player, data: bytes) -> list[bytes]:
@@ -58,9 +57,7 @@ def execute(world: World, p: Player, data: bytes) -> list[bytes]:
             if len(_CACHE) >= _CACHE_SIZE:
                 _CACHE.clear()
             _CACHE[data] = plan
-    steps, error, unseen = plan
-    if not unseen:
-        world.see_changed = True
+    steps, error = plan
     for handler, cmd in steps:
         if not p.enabled:
             break
@@ -143,15 +140,6 @@ _HANDLERS = {
     pc.Compression: lambda w, p, c: b"(warning compression_unsupported)\0",
     pc.Clang: lambda w, p, c: _msg(f"(ok clang (ver {c.min_ver} {c.max_ver}))"),
 }
-
-
-UNSEEN = frozenset({pc.Dash, pc.DashLegs, pc.Turn, pc.TurnNeck, pc.Say, pc.AttentionTo, pc.Ear,
-                    pc.SenseBodyRequest, pc.Score, pc.Done, pc.LongKick, pc.Compression,
-                    pc.Clang})
-"""Commands whose effect no see shows before the next step: dash, turn and turn_neck act in the
-step, the others never show.  A datagram with any other command sets ``World.see_changed``: the
-synchronous server composes the sees due after a think before the think phase's commands run
-(server.see_ahead), and keeps them only if none did."""
 
 
 def disable(world: World, p: Player) -> None:

@@ -23,8 +23,8 @@ A faithful re-implementation of rcssserver 19's ``VisualSenderPlayerV1..V18`` wi
   names, v1-v5 long names; low quality (timer mode only) sends directions only;
 * v18+: the focus point (``change_focus``) enters the noisy distance.
 
-``rng`` is a ``random.Random``, or anything with its ``random`` and ``gauss`` (the core passes
-``world.rng_see``, or server.see_ahead's recorder of ``world.rng_see_late``).  The observer's
+``rng`` is a ``random.Random``, or anything with its ``random`` and ``gauss`` (the server passes
+``world.rng_see``).  The observer's
 view mode is read from ``Player.view_width/view_quality/synch_see``; ``server.see_timing`` says
 when a see is due.  Everything is computed from the committed state of the last step (``x, y,
 vx, vy, body, neck``); view width and quality are those in force when the message is built.

@@ -251,8 +251,7 @@ class World:
     Random generators, one per purpose so that a change in one use does not shift the others
     (all derived from ``seed``): ``rng_move`` (movement noise), ``rng_action`` (turn/kick/tackle/
     catch noise and success draws), ``rng_order`` (per-cycle shuffles), ``rng_see`` (see noise and
-    optional fields), ``rng_see_late`` (the same for the sees of the visual ticks after a
-    synchronous think, which are composed ahead: server.see_ahead), ``rng_hear`` (which
+    optional fields), ``rng_hear`` (which
     message a listener hears), ``rng_referee`` (referee placements, e.g. keepaway resets),
     ``rng_collide`` (separation of coincident objects).
     All are re-seeded at the first kick-off (``change_play_mode`` out of before_kick_off).
@@ -262,8 +261,8 @@ class World:
         "sp", "pp", "types", "seed", "time", "stoppage", "play_mode", "ball", "players",
         "team_l", "team_r", "team_size", "score_l", "score_r", "ball_holder", "referees",
         "says", "coach_says", "referee_out",
-        "rng_move", "rng_action", "rng_order", "rng_see", "rng_see_late", "rng_hear",
-        "rng_referee", "rng_collide", "_kicked_off", "on_pitch", "see_changed", "rules",
+        "rng_move", "rng_action", "rng_order", "rng_see", "rng_hear",
+        "rng_referee", "rng_collide", "_kicked_off", "on_pitch", "rules",
     )
 
     def __init__(self, sp: "ServerParam", pp: "PlayerParam", types: "list[PlayerType]",
@@ -296,19 +295,13 @@ class World:
         skip the empty slots.  Whatever sets ``Player.enabled`` calls ``refresh_on_pitch``
         (server.roster, commands.disable and the monitor's dispdiscard do; so must a test that
         builds a scene by hand); each step refreshes it as well."""
-        self.see_changed = False
-        """Set by a command that a see could show before the next step (any datagram but those
-        of the player commands of ``server.commands.UNSEEN`` and a trainer's, coach's or
-        monitor's bare ``(done)``) and by a player coming or going (``refresh_on_pitch``): the
-        sees composed ahead of the think phase are then given up (server.see_ahead)."""
         self._seed_generators("start")
         for p in self.players:  # rcssserver's Player constructor: full body even off the pitch
             self.recover(p)
 
     def _seed_generators(self, phase: str) -> None:
         # String seeds hash deterministically (sha512), independent of PYTHONHASHSEED.
-        for purpose in ("move", "action", "order", "see", "see_late", "hear", "referee",
-                        "collide"):
+        for purpose in ("move", "action", "order", "see", "hear", "referee", "collide"):
             setattr(self, "rng_" + purpose, random.Random(f"{self.seed}:{purpose}:{phase}"))
 
     @property
@@ -317,10 +310,8 @@ class World:
         return self._kicked_off
 
     def refresh_on_pitch(self) -> None:
-        """Rebuild ``on_pitch`` from the slots (a player was enabled or disabled: sees show
-        another set of players, ``see_changed``)."""
+        """Rebuild ``on_pitch`` from the slots (a player was enabled or disabled)."""
         self.on_pitch = [p for p in self.players if p.enabled]
-        self.see_changed = True
 
     def player(self, side: str, unum: int) -> Player:
         """The slot of player ``unum`` (1..11) of side 'l'/'r'."""
