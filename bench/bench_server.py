@@ -8,12 +8,9 @@
    then ``(think)``, waits for the 5 ``(done)``s and repeats; nothing else.  Like the server
    (and rcssserver) it gives each client its own socket and waits on them with epoll, which is
    what the protocol asks of any server.  The same client process code talks to it.  It
-   sleeps in epoll for the (done)s.
-3. The busy floor: the same loop waiting as the server waits, by the server's own busy-wait
-   policy (server.busywait), so that what the server gains by polling is not mistaken for
-   less work of its own: polling helps a bare loop far more than it helps the server.
+   sleeps in epoll for the (done)s, as the server does.
 
-A short server game first records the sizes.  Then the server and both floors run side by
+A short server game first records the sizes.  Then the server and the floor run side by
 side and one client process drives them in turn, in slices of a second (the machine is shared,
 and its load drifts by 10-20 % within seconds): each server slice is paired with the floor
 slice that follows it, and the ratio reported is the median of the slices' ratios.  Prints the
@@ -28,7 +25,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import select
 import selectors
 import signal
@@ -42,7 +38,6 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from server.busywait import BUDGET_US, BusyWait  # noqa: E402
 HOST = "127.0.0.1"
 N_PLAYERS = 5
 
@@ -137,7 +132,7 @@ def run_clients(port: int, seconds: float, warmup: float) -> list:
 
 def run_interleaved(ports: list[int], slices: int, seconds: float, settle: float) -> dict:
     """Several targets in turn, ``slices`` times each: ``settle`` seconds unmeasured (the
-    target's caches and busy-wait policy recover from its pause), then ``seconds`` measured.
+    target's caches recover from its pause), then ``seconds`` measured.
     Slices of a second put every target under the same machine load: the load drifts by
     10-20 % within seconds, which separate rounds of a few seconds each do not cancel."""
     groups = [Players(port) for port in ports]
@@ -157,11 +152,9 @@ def run_interleaved(ports: list[int], slices: int, seconds: float, settle: float
 # ------------------------------------------------------------------ the floor
 
 
-def run_floor(port: int, patterns_file: str, busy_us: float) -> None:
+def run_floor(port: int, patterns_file: str) -> None:
     """A bare UDP loop: per cycle, datagrams of the recorded sizes to each player, (think),
-    then wait for every (done).  No parsing beyond spotting '(done'.  With ``busy_us`` > 0 it
-    waits as the server does, by the server's own policy (server.busywait): polling for up to
-    that long while recent answers came fast, else sleeping in epoll.
+    then wait for every (done) in epoll.  No parsing beyond spotting '(done'.
 
     Each client gets its own socket, which sends its datagrams and reads its answers, and the
     loop waits on all of them with epoll: that is the protocol's pattern (rcssserver answers
@@ -189,15 +182,14 @@ def run_floor(port: int, patterns_file: str, busy_us: float) -> None:
         ep.register(s.fileno(), select.EPOLLIN)
     index = {s.fileno(): i for i, s in enumerate(socks)}
     try:
-        _floor_loop(socks, blobs, ep, index, think, BusyWait(busy_us))
+        _floor_loop(socks, blobs, ep, index, think)
     except ConnectionRefusedError:  # the clients are gone: the round is over
         return
 
 
-def _floor_loop(socks: list, blobs: list, ep, index: dict, think: bytes, policy) -> None:
+def _floor_loop(socks: list, blobs: list, ep, index: dict, think: bytes) -> None:
     """Per cycle: each player's datagrams and (think), then wait for every (done)."""
     k = 0
-    clock = time.perf_counter
     while True:
         for i, s in enumerate(socks):
             pat = blobs[i]
@@ -206,10 +198,8 @@ def _floor_loop(socks: list, blobs: list, ep, index: dict, think: bytes, policy)
             s.send(think)
         k += 1
         waiting = set(range(N_PLAYERS))
-        t0 = clock()
-        spin_end = t0 + policy.budget if policy.wanted() else t0
         while waiting:
-            for fd, _ev in ep.poll(0 if clock() < spin_end else -1):
+            for fd, _ev in ep.poll():
                 s = socks[index[fd]]
                 while True:
                     try:
@@ -218,7 +208,6 @@ def _floor_loop(socks: list, blobs: list, ep, index: dict, think: bytes, policy)
                         break
                     if b"(done" in data:
                         waiting.discard(index[fd])
-        policy.record(clock() - t0)
 
 
 # ------------------------------------------------------------------ the server's own work
@@ -314,18 +303,9 @@ def _start_server(env: dict, think_timeout: float) -> tuple[subprocess.Popen, in
     return server, port
 
 
-def _stop_server(server: subprocess.Popen) -> float:
-    """Stop it; the share of its cycles that ended in a busy wait (from its closing line)."""
-    os.killpg(server.pid, signal.SIGTERM)
-    out = server.communicate(timeout=10)[0].decode("latin-1")
-    m = re.search(r"stopped after (\d+) steps; (\d+) cycles ended in a busy wait", out)
-    return int(m.group(2)) / max(1, int(m.group(1))) if m else float("nan")
-
-
-def _start_floor(env: dict, pfile: Path, busy_us: float) -> tuple[subprocess.Popen, int]:
+def _start_floor(env: dict, pfile: Path) -> tuple[subprocess.Popen, int]:
     port = _free_port()
-    floor = subprocess.Popen([sys.executable, __file__, "--floor", str(port), str(pfile),
-                              str(busy_us)],
+    floor = subprocess.Popen([sys.executable, __file__, "--floor", str(port), str(pfile)],
                              env=env, stdout=subprocess.PIPE, start_new_session=True)
     floor.stdout.readline()  # "ready": bound (a client's init sent earlier would be lost)
     return floor, port
@@ -346,7 +326,7 @@ def main() -> None:
     ap.add_argument("--slices", type=int, default=10, help="slices of each target, in turn")
     ap.add_argument("--client", nargs=3)
     ap.add_argument("--interleave", nargs="+")
-    ap.add_argument("--floor", nargs=3)
+    ap.add_argument("--floor", nargs=2)
     a = ap.parse_args()
     if a.client:
         print(json.dumps(run_clients(int(a.client[0]), float(a.client[1]), float(a.client[2]))))
@@ -357,7 +337,7 @@ def main() -> None:
                                          float(settle))))
         return
     if a.floor:
-        run_floor(int(a.floor[0]), a.floor[1], float(a.floor[2]))
+        run_floor(int(a.floor[0]), a.floor[1])
         return
     # SIGTERM (a test's timeout) ends the run through the finally below: no process left
     signal.signal(signal.SIGTERM, lambda *_: sys.exit("bench_server: terminated"))
@@ -373,38 +353,32 @@ def main() -> None:
         pause = (a.seconds + settle) * 3
         server, sport = _start_server(env, 10.0 * pause + 10.0)
         procs.append(server)
-        floor, fport = _start_floor(env, pfile, 0.0)
-        busy_floor, bport = _start_floor(env, pfile, BUDGET_US)
-        procs += [floor, busy_floor]
+        floor, fport = _start_floor(env, pfile)
+        procs.append(floor)
         cpu0 = [_cpu_s(p.pid) for p in procs]
         res = _client_process("--interleave", str(a.slices), str(a.seconds), str(settle),
-                              str(sport), str(fport), str(bport),
+                              str(sport), str(fport),
                               timeout=a.slices * pause + 120)
         cpu = [(_cpu_s(p.pid) - c0) / max(1, n)
                for p, c0, n in zip(procs, cpu0, res["total_cycles"])]
         rss = _rss_kb(server.pid)
-        busy = _stop_server(server)
     finally:
         pfile.unlink(missing_ok=True)
         for p in procs:
             _kill(p)
-    srv, flo, bflo = res["rates"]
+    srv, flo = res["rates"]
     pairs = [100.0 * x / y for x, y in zip(srv, flo)]
-    bpairs = [100.0 * x / y for x, y in zip(srv, bflo)]
     print(f"bench_server: synchronous mode, 5 players (3v2 keepaway), each (think) answered with "
-          f"one command + (done); server and floors in turn, {a.slices} slices of "
+          f"one command + (done); server and floor in turn, {a.slices} slices of "
           f"{a.seconds:g} s each")
-    print(f"  server:          {statistics.median(srv):8.1f} cycles/s  (median of slices; "
-          f"{100.0 * busy:.0f} % of its cycles ended in a busy wait, server/busywait.py)")
+    print(f"  server:          {statistics.median(srv):8.1f} cycles/s  (median of slices)")
     print(f"  transport floor: {statistics.median(flo):8.1f} cycles/s  (bare Python UDP, same "
           f"message sizes: {sum(sizes) / max(1, len(sizes)):.0f} bytes/player/cycle + think; "
           f"sleeps in epoll for the (done)s)")
     print(f"  ratio:           {statistics.median(pairs):8.1f} %  (target >= 50 %; median of the "
           f"slices' ratios: {', '.join(f'{r:.1f}' for r in sorted(pairs))})")
-    print(f"  busy floor:      {statistics.median(bflo):8.1f} cycles/s  (the same floor waiting by "
-          f"the server's busy-wait policy): ratio {statistics.median(bpairs):.1f} %")
-    print(f"  CPU per cycle:   server {cpu[0] * 1e6:.0f} us, floor {cpu[1] * 1e6:.0f} us, busy "
-          f"floor {cpu[2] * 1e6:.0f} us  (less sensitive to machine load than cycles/s)")
+    print(f"  CPU per cycle:   server {cpu[0] * 1e6:.0f} us, floor {cpu[1] * 1e6:.0f} us  (less "
+          f"sensitive to machine load than cycles/s)")
     print(f"  server peak RSS: {rss / 1024:8.1f} MB  (target <= 80 MB)")
     print(f"  server Python work alone: {python_work():.0f} us CPU per cycle  (same game in "
           f"process, no sockets; the rest of the server's CPU is uvloop and the kernel)")

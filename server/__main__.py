@@ -54,18 +54,9 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
                          "counts as missed and goes on (default 1.25, rcssserver's). A missed "
                          "cycle makes the game depend on machine load; a longer wait keeps a "
                          "seeded run reproducible on a busy machine")
-    from .busywait import BUDGET_US, valid_budget
-
-    ap.add_argument("--busy-wait-us", type=float, default=BUDGET_US, metavar="US",
-                    help="synchronous mode: poll the clients' sockets for up to US "
-                         "microseconds a cycle instead of sleeping, while their answers come "
-                         "within half of that (default 200; 0 = always sleep; see "
-                         "server/busywait.py)")
     a = ap.parse_args(argv)
     if not valid_think_timeout(a.think_timeout):
         ap.error("--think-timeout must be a positive number of seconds")
-    if not valid_budget(a.busy_wait_us):
-        ap.error("--busy-wait-us must be a number of microseconds >= 0")
     return a
 
 
@@ -90,8 +81,7 @@ def main(argv: list[str] | None = None) -> int:
 
     async def run() -> None:
         server = Server(sp, pp, seed, a.host, a.max_missed, limits=limits,
-                        think_timeout=a.think_timeout, busy_wait_us=a.busy_wait_us,
-                        rules=rules)
+                        think_timeout=a.think_timeout, rules=rules)
         server.logs = Logs(server.world)
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGTERM, signal.SIGINT):

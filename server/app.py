@@ -11,9 +11,7 @@
 
 Synchronous mode is event-driven: the next step runs the moment the last awaited ``(done)``
 arrives (players, plus the trainer / online coaches whose eye is on), or after 1250 ms; no
-polling sleeps.  While recent cycles' answers came within microseconds, ``python -m server``
-reads the last ones by polling the clients' sockets for up to 200 us instead of sleeping in
-the event loop (server.busywait: the core stays awake and the next step runs sooner).
+polling sleeps.
 Datagrams received during a think phase are executed at its end in a fixed order (players
 l1..r11, online coaches, trainer, each in arrival order) so that a run with a fixed seed is
 reproducible to the bit.  In real-time mode commands are executed as they arrive.
@@ -23,7 +21,6 @@ from __future__ import annotations
 
 import asyncio
 import sys
-from time import perf_counter
 from typing import Any
 
 from protocol.params import (MONITOR_VERSION, THINK_TIMEOUT, PlayerParam, ServerParam,
@@ -32,7 +29,6 @@ from protocol.params import (MONITOR_VERSION, THINK_TIMEOUT, PlayerParam, Server
 from . import commands, hear, monitor, physics, roster, see, see_timing, trainer
 from .fullstate import fullstate_message
 from .body import sense_body_message
-from .busywait import BusyWait
 from .limits import REFUSED, LimitParams, Limits
 from .network import Endpoint, Session, clip, open_session_socket, open_wellknown
 from .referees import standard_referees
@@ -63,7 +59,7 @@ class Server:
                  max_missed: int = 20, logs: Any = None,
                  limits: LimitParams | None = None,
                  think_timeout: float = THINK_TIMEOUT,
-                 busy_wait_us: float = 0.0, rules: ServerRules = DEFAULT_RULES) -> None:
+                 rules: ServerRules = DEFAULT_RULES) -> None:
         self.sp = sp
         self.host = host
         self.max_missed = max_missed
@@ -102,9 +98,6 @@ class Server:
         self._post_think: list[str] = []
         self.missed_in_row = 0
         self.held = roster.HeldInits()
-        self.busy = BusyWait(busy_wait_us)
-        self._wait_start = 0.0
-        self._busy_due = False
         self.stopped: asyncio.Event | None = None  # created in start()
         self._monitor_count = 0
 
@@ -130,8 +123,7 @@ class Server:
         server whose launcher died (PR_SET_PDEATHSIG sends SIGTERM) cannot outlive it."""
         try:
             if self.synch:
-                print(f"server: stopped after {self.steps} steps; {self.busy.cycles} cycles "
-                      f"ended in a busy wait for their (done)s", flush=True)
+                print(f"server: stopped after {self.steps} steps", flush=True)
             self.close()
         finally:
             if self.stopped is not None:
@@ -139,7 +131,7 @@ class Server:
 
     def close(self) -> None:
         """Close every socket and the logs (idempotent)."""
-        self.thinking = False  # nothing more to wait for (a queued busy wait returns at once)
+        self.thinking = False
         if self._timeout is not None:
             self._timeout.cancel()
             self._timeout = None
@@ -740,31 +732,6 @@ class Server:
         self._deadline = self.loop.time() + self.think_timeout
         if self._timeout is None:
             self._timeout = self.loop.call_at(self._deadline, self._watchdog)
-        self._wait_start = perf_counter()
-        if not self._busy_due and self.busy.wanted():
-            self._busy_due = True  # after this cycle's held datagrams have left
-            self.loop.call_soon(self._busy_wait)
-
-    def _busy_wait(self) -> None:
-        """Poll the awaited clients' sockets instead of sleeping in the event loop, for at most
-        the busy-wait budget (server.busywait says when and why).  A loop callback of its own,
-        once per cycle: the (think)s have left, and between two cycles the loop serves
-        everything else (init ports, monitors, an eye-off trainer, signals).  Each pass reads
-        at most one datagram per awaited client and checks the clock, so a flooding client
-        cannot hold it; datagrams are handed on exactly as the loop would.  The cycle that the
-        last (done) completes runs from inside the poll, as it would from the loop's reader."""
-        self._busy_due = False
-        steps = self.steps
-        end = perf_counter() + self.busy.budget
-        while self.thinking and self.steps == steps:
-            for s in tuple(self.awaiting):
-                s.poll()
-                if self.steps != steps:  # its (done) ran the cycle: the rest is the next one's
-                    break
-            if self.steps == steps and perf_counter() > end:
-                return  # (a cycle run from the poll is counted, however long it took)
-        if self.steps != steps:
-            self.busy.cycles += 1
 
     def _watchdog(self) -> None:
         """One timer for all cycles: it re-arms itself to the current think deadline instead of
@@ -787,7 +754,6 @@ class Server:
         if self.thinking and not self.awaiting:
             self.thinking = False
             self.missed_in_row = 0
-            self.busy.record(perf_counter() - self._wait_start)
             self.synch_cycle()
 
     def _missed(self) -> None:

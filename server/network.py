@@ -31,10 +31,6 @@ from protocol.sexp import MAX_DATAGRAM
 from .limits import UNLIMITED
 
 
-RECV_SIZE = 65536
-"""Receive buffer of ``Session.poll``: any UDP datagram fits (the event loop's is as large)."""
-
-
 class Endpoint(asyncio.DatagramProtocol):
     """A well-known port: forwards ``(data, addr)`` to its handler."""
 
@@ -90,8 +86,6 @@ class Session(asyncio.DatagramProtocol):
         self.dropped = 0
         self.closed = False
         self.transport: asyncio.DatagramTransport | None = None
-        self.sock: socket.socket | None = None
-        """Its own socket once open (``poll`` reads it directly); None when closed."""
         self._queue: list[bytes] = []
         self.send: Callable[[bytes], None] = self._queue.append
         self.outbox: list[bytes] = []
@@ -118,23 +112,6 @@ class Session(asyncio.DatagramProtocol):
 
     def error_received(self, exc: Exception) -> None:  # type: ignore[override]
         self._on_error(self, exc)
-
-    def poll(self) -> bool:
-        """Read one waiting datagram straight from the socket, bypassing the event loop (the
-        synchronous server's busy wait), and hand it on as the loop would; False when none is
-        waiting.  The loop's own reader then finds the datagrams already taken, in order."""
-        sock = self.sock
-        if sock is None:
-            return False
-        try:
-            data = sock.recv(RECV_SIZE)
-        except (BlockingIOError, InterruptedError):
-            return False
-        except OSError as e:  # ECONNREFUSED: the client's port closed
-            self.error_received(e)
-            return False
-        self.datagram_received(data, self.addr)
-        return True
 
     def hold(self) -> None:
         """Queue what is sent from now on until ``release`` (an open, connected session)."""
@@ -165,7 +142,6 @@ class Session(asyncio.DatagramProtocol):
             self.release()  # what was said before the close still leaves
         self.closed = True
         self.send = _drop
-        self.sock = None
         if self.transport is not None:
             self.transport.close()
 
@@ -185,7 +161,6 @@ def open_session_socket(loop: asyncio.AbstractEventLoop, host: str, session: Ses
     sock.bind((host, 0))
     sock.connect(session.addr)
     sock.setblocking(False)
-    session.sock = sock
     loop.create_task(loop.create_datagram_endpoint(lambda: session, sock=sock))
 
 

@@ -17,9 +17,9 @@ def test_bench_server_short_run():
     code, out = run_in_group([sys.executable, "bench/bench_server.py", "--slices", "2",
                               "--seconds", "0.3"], timeout=120)
     assert code == 0, out[-3000:]
-    rates = {k: float(v) for k, v in re.findall(r"^  (server|transport floor|busy floor): +"
+    rates = {k: float(v) for k, v in re.findall(r"^  (server|transport floor): +"
                                                   r"([\d.]+) cycles/s", out, re.M)}
-    assert set(rates) == {"server", "transport floor", "busy floor"}, out
+    assert set(rates) == {"server", "transport floor"}, out
     assert all(r > 50.0 for r in rates.values()), out  # every target actually played
     ratio = float(re.search(r"^  ratio: +([\d.]+) %", out, re.M).group(1))
     assert 0.0 < ratio < 200.0, out
