@@ -219,33 +219,27 @@ def python_work(cycles: int = 4000) -> float:
     sys.path.insert(0, str(ROOT))
     from protocol.params import PlayerParam, ServerParam
     from server import roster
-    from server.app import Server
-    from server.network import Session
+    from server.clients import Client, Kind
+    from server.core import Core, make_world
 
     sp = ServerParam()
     for k, v in dict(synch_mode=True, keepaway=True, keepaway_start=0, keepaway_logging=False,
                      game_logging=False, text_logging=False, half_time=-1).items():
         sp.set(k, v)
-    srv = Server(sp, PlayerParam(), seed=1)
-
-    class _Loop:  # the timers synch_cycle asks for are not needed here
-        def call_later(self, *_a): return None
-        def call_at(self, *_a): return None
-        def time(self): return 0.0
-
-    srv.loop = _Loop()
+    core = Core(make_world(sp, PlayerParam(), 1), synch=True)
     for i in range(N_PLAYERS):
-        p = roster.add_player(srv.world, "keepers" if i < 3 else "takers", 15.0, False)
-        s = Session("player", p, (HOST, 9), 15.0, srv._on_session, srv._on_session_error)
-        s.send = len
-        srv.player_sessions[p.index] = s
-    srv._rebuild_active()
+        p = roster.add_player(core.world, "keepers" if i < 3 else "takers", 15.0, False)
+        c = Client(Kind.PLAYER, p, (HOST, 9), 15.0)
+        c.send = len
+        core.add(c)
 
     def run(n: int) -> None:
         for _ in range(n):
-            for s in srv.active:
-                s.pending = [b"(dash 50)\0", b"(done)\0"]
-            srv.synch_cycle()
+            for c in core.clients.active:
+                c.pending = [b"(dash 50)\0", b"(done)\0"]
+            if core.synch_cycle() is not None:
+                core.send_think()
+            core.start_think()
 
     run(300)
     best = float("inf")

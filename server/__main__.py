@@ -82,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     async def run() -> None:
         server = Server(sp, pp, seed, a.host, a.max_missed, limits=limits,
                         think_timeout=a.think_timeout, rules=rules)
-        server.logs = Logs(server.world)
+        server.core.logs = Logs(server.world)
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGTERM, signal.SIGINT):
             loop.add_signal_handler(sig, server.stop)

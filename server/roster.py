@@ -113,6 +113,35 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
     return p
 
 
+def init_reply(world: World, p: Player) -> list[bytes]:
+    """What an accepted ``(init)`` is answered: ``(init SIDE UNUM MODE)``, the parameters and
+    ``(ok synch_see)`` for v18+, as rcssserver answers."""
+    head = f"(init {p.side} {p.unum} {world.play_mode})\0".encode()
+    return [head] + param_messages(world, p) + ([b"(ok synch_see)\0"] if p.version >= 18 else [])
+
+
+def reconnect_reply(world: World, p: Player) -> list[bytes]:
+    """What an accepted ``(reconnect)`` is answered: ``(reconnect SIDE MODE)`` and the
+    parameters, as rcssserver answers."""
+    return [f"(reconnect {p.side} {world.play_mode})\0".encode()] + param_messages(world, p)
+
+
+def param_messages(world: World, p: Player) -> list[bytes]:
+    """server_param, player_param and the player types in ``p``'s version's format (v7+), then
+    the types of the players already changed (the opponents' without the type)."""
+    v = int(p.version)
+    if v < 7:
+        return []
+    out = [world.sp.format(v), world.pp.format(v)] + [t.format(v) for t in world.types]
+    for q in world.players:
+        if q.version and q.type_id != 0:
+            if q.side == p.side:
+                out.append(f"(change_player_type {q.unum} {q.type_id})\0".encode())
+            else:
+                out.append(f"(change_player_type {q.unum})\0".encode())
+    return out
+
+
 class HeldInits:
     """Inits held back for the restart race of synchronous mode.
 

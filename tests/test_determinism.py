@@ -2,8 +2,8 @@
 
 Before the first kick-off the server steps every 50 ms while clients connect, so how many steps
 pass then, and in which of them each client connects and first turns, depends on process
-start-up timing.  None of it may reach the game.  The in-process tests drive ``Server`` cycle
-by cycle with stub clients (no sockets); the end-to-end test runs ``python -m launch`` twice with
+start-up timing.  None of it may reach the game.  The in-process tests drive the server's core
+cycle by cycle (server.core, no sockets); the end-to-end test runs ``python -m launch`` twice with
 one keeper started late by different delays and compares the ``.kwy`` and the game logs.
 
 They failed before commit d7342d9, when the visual timer's phase and a taker's initial body
@@ -22,47 +22,14 @@ from pathlib import Path
 import pytest
 
 from launch.ports import free_base_port
-from protocol.params import MONITOR_VERSION, PlayerParam, ServerParam
-from server import roster
-from server.app import Server
+from protocol.params import MONITOR_VERSION
+from server.clients import Client, Kind
+from server.core import Core
 from server.monitor import Monitor
 
+from .core_kit import cycle, join, make_core
+
 ROOT = Path(__file__).resolve().parent.parent
-
-
-class _Loop:
-    """Just enough of an event loop for ``Server._synch_cycle``: delayed calls run at once,
-    the missed-cycle watchdog never fires."""
-
-    def time(self) -> float:
-        return 0.0
-
-    def call_later(self, _delay: float, fn, *args):
-        fn(*args)
-
-    def call_at(self, _when: float, _fn, *_args):
-        return None
-
-
-class _Client:
-    """A player session stand-in: collects what the server sends, queues commands."""
-
-    kind = "player"
-
-    def __init__(self, obj, addr) -> None:
-        self.obj = obj
-        self.addr = addr
-        self.pending: list[bytes] = []
-        self.got: list[bytes] = []
-
-    def send(self, data: bytes) -> None:
-        self.got.append(data)
-
-    def hold(self) -> None:
-        """Sessions queue a cycle's datagrams between hold and release; the stub keeps them."""
-
-    def release(self) -> None:
-        pass
 
 
 def _game(pre_kickoff: int, taker_joins: int, taker_turn_delay: int, cycles: int = 40,
@@ -73,41 +40,31 @@ def _game(pre_kickoff: int, taker_joins: int, taker_turn_delay: int, cycles: int
     ``taker_turn_delay`` steps after connecting (0: in its connect cycle); each sends
     ``(turn 60)`` once before kick-off, as our players do, then dashes every cycle.  Kick-off
     after ``pre_kickoff`` steps.  ``monitor``: a monitor watches from the start."""
-    sp = ServerParam(synch_mode=True)
-    server = Server(sp, PlayerParam(), seed=seed)
-    server.loop = _Loop()
-    clients: list[_Client] = []
+    core = make_core(seed=seed)
+    clients: list[Client] = []
     if monitor:
-        m = _Client(Monitor(MONITOR_VERSION), ("127.0.0.1", 39999))
-        m.kind = "monitor"
-        server.monitors.append(m)
-
-    def join(team: str) -> _Client:
-        p = roster.add_player(server.world, team, 15.0, False)
-        c = _Client(p, ("127.0.0.1", 40000 + p.index))
-        server.player_sessions[p.index] = c
-        server._rebuild_active()
-        clients.append(c)
-        return c
-
-    keeper = join("keepers")
+        core.add(Client(Kind.MONITOR, Monitor(MONITOR_VERSION), ("127.0.0.1", 39999),
+                        MONITOR_VERSION))
+    keeper = join(core, "keepers")
+    clients.append(keeper)
     keeper.pending.append(b"(turn 60)\0")
     taker = None
     for step in range(pre_kickoff):
         if step == taker_joins:
-            taker = join("takers")
+            taker = join(core, "takers")
+            clients.append(taker)
         if taker is not None and step == taker_joins + taker_turn_delay:
             taker.pending.append(b"(turn 60)\0")
-        server._synch_cycle()
+        cycle(core)
     assert taker is not None
-    server.world.change_play_mode("play_on")  # the trainer's (change_mode play_on)
+    core.world.change_play_mode("play_on")  # the trainer's (change_mode play_on)
     for c in clients:
-        c.got.clear()
+        c.outbox.clear()
     for _ in range(cycles):
         for c in clients:
             c.pending.append(b"(dash 60)(turn_neck 30)\0")
-        server._synch_cycle()
-    return [c.got for c in clients]
+        cycle(core)
+    return [c.outbox for c in clients]
 
 
 def test_same_start_gives_the_same_messages():
@@ -216,16 +173,8 @@ def test_same_seed_runs_are_identical_whatever_the_start_up(tmp_path):
 
 
 def _two_players(seed: int = 7):
-    server = Server(ServerParam(synch_mode=True), PlayerParam(), seed=seed)
-    server.loop = _Loop()
-    clients = []
-    for team in ("keepers", "takers"):
-        p = roster.add_player(server.world, team, 15.0, False)
-        c = _Client(p, ("127.0.0.1", 40000 + p.index))
-        server.player_sessions[p.index] = c
-        clients.append(c)
-    server._rebuild_active()
-    return server, clients
+    core = make_core(seed=seed)
+    return core, [join(core, team) for team in ("keepers", "takers")]
 
 
 def test_a_kick_off_inside_the_step_restarts_the_visual_timer_too():
@@ -234,24 +183,24 @@ def test_a_kick_off_inside_the_step_restarts_the_visual_timer_too():
     from server.trainer import set_play_mode
 
     def game(pre: int) -> list[list[bytes]]:
-        server, clients = _two_players()
+        core, clients = _two_players()
 
         class Starter:
             def analyse(self, world):
-                if server.steps == pre and world.play_mode == "before_kick_off":
+                if core.steps == pre and world.play_mode == "before_kick_off":
                     set_play_mode(world, "play_on")
 
-        server.world.referees.append(Starter())
+        core.world.referees.append(Starter())
         for _ in range(pre):
-            server._synch_cycle()
+            cycle(core)
         for c in clients:
-            c.got.clear()
+            c.outbox.clear()
         for _ in range(40):
             for c in clients:
                 c.pending.append(b"(dash 60)(turn_neck 30)\0")
-            server._synch_cycle()
+            cycle(core)
         start = b"(hear 0 referee play_on)\0"
-        return [g[g.index(start):] for g in (c.got for c in clients)]
+        return [g[g.index(start):] for g in (c.outbox for c in clients)]
 
     base = game(12)
     for pre in (13, 14, 15, 40):
@@ -259,23 +208,23 @@ def test_a_kick_off_inside_the_step_restarts_the_visual_timer_too():
 
 
 def test_a_failure_composing_one_player_still_sends_one_think_each(monkeypatch, capsys):
-    server, clients = _two_players()
+    core, clients = _two_players()
     for _ in range(5):
-        server._synch_cycle()
-    server.world.change_play_mode("play_on")
+        cycle(core)
+    core.world.change_play_mode("play_on")
     for _ in range(3):
-        server._synch_cycle()
+        cycle(core)
     for c in clients:
-        c.got.clear()
-    real = Server._pre_think_sees
+        c.outbox.clear()
+    real = Core._send_body
 
-    def fail_for_takers(self, s, pre):
-        if s.obj.side == "r":
+    def fail_for_takers(self, c):
+        if c.obj.side == "r":
             raise RuntimeError("boom")
-        return real(self, s, pre)
+        return real(self, c)
 
-    monkeypatch.setattr(Server, "_pre_think_sees", fail_for_takers)
-    server._synch_cycle()
-    assert [c.got.count(b"(think)\0") for c in clients] == [1, 1]
-    assert server.thinking and set(server.awaiting) == set(clients)
+    monkeypatch.setattr(Core, "_send_body", fail_for_takers)
+    cycle(core)
+    assert [c.outbox.count(b"(think)\0") for c in clients] == [1, 1]
+    assert core.thinking and set(core.awaiting) == set(clients)
     assert "boom" in capsys.readouterr().err

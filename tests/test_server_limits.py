@@ -14,6 +14,7 @@ import pytest
 from protocol.params import ParamError, ServerParam
 from server import limits as limits_mod
 from server.__main__ import _args
+from server.clients import Kind
 from server.limits import MAX_STRANGERS, LimitParams, Limits, split_overrides
 from server.network import Session
 
@@ -231,7 +232,7 @@ def clock(monkeypatch):
 
 
 def _session(lim: Limits) -> Session:
-    s = Session("player", None, ("10.0.0.1", 5000), 15.0, lambda *_: None, lambda *_: None,
+    s = Session(Kind.PLAYER, None, ("10.0.0.1", 5000), 15.0, lambda *_: None, lambda *_: None,
                 lim.initial)
     s.label = lambda: "player X 1"  # type: ignore[method-assign]
     return s

@@ -216,9 +216,10 @@ def test_sense_body_tail_follows_the_counters():
 
 
 def test_held_datagrams_to_a_dead_client_end_its_session_once():
-    """A synchronous cycle's datagrams are held and sent at its end; when the first send fails
-    at once (uvloop calls error_received from inside sendto for ECONNREFUSED), the session ends
-    once and the rest is dropped: no recursion through close -> release."""
+    """A cycle's datagrams to a client are queued and sent in one burst; when the first send
+    fails at once (uvloop calls error_received from inside sendto for ECONNREFUSED), the
+    session ends once and the rest is dropped: no recursion through close -> flush."""
+    from server.clients import Kind
     from server.network import Session
 
     errors = []
@@ -237,14 +238,13 @@ def test_held_datagrams_to_a_dead_client_end_its_session_once():
         def close(self):
             pass
 
-    s = Session("player", None, ("127.0.0.1", 9), 15.0, lambda *_: None, on_error)
+    s = Session(Kind.PLAYER, None, ("127.0.0.1", 9), 15.0, lambda *_: None, on_error)
     t = DeadTransport()
     s.connection_made(t)
-    s.hold()
     for i in range(50):
         s.send(b"(see %d)\0" % i)
     assert t.sent == 0 and len(s.outbox) == 50
-    s.release()
+    s.flush()
     assert t.sent == 1 and len(errors) == 1 and s.closed and not s.outbox
     s.send(b"(think)\0")  # a closed session drops what it is given
     assert t.sent == 1
@@ -264,7 +264,7 @@ def test_a_failing_close_still_stops_the_server():
     async def main():
         server = Server(ServerParam(), PlayerParam(), seed=1)
         server.stopped = asyncio.Event()
-        server.by_addr[(0, ("127.0.0.1", 9))] = Broken()
+        server.core.clients.all.append(Broken())
         with pytest.raises(RecursionError):
             server.stop()
         return server.stopped.is_set()
@@ -276,33 +276,23 @@ def test_a_discarded_players_done_closes_its_session():
     """A monitor's dispdiscard disables a player but keeps its socket; the next datagram it
     sends, even a bare (done), closes the session (as every executed datagram of a disabled
     player does)."""
-    from server.app import Server
-    from server.network import Session
+    from server.clients import Client, Kind
 
-    class Transport:
-        def sendto(self, data, addr=None):
-            pass
+    from .core_kit import make_core
 
-        def close(self):
-            pass
-
-    server = Server(ServerParam(synch_mode=True), PlayerParam(), seed=1)
-    sessions = []
+    core = make_core(seed=1)
+    clients = []
     for i, team in enumerate(("keepers", "takers")):
-        p = roster.add_player(server.world, team, 15.0, False)
-        s = Session("player", p, ("127.0.0.1", 9000 + i), 15.0, server._on_session,
-                    server._on_session_error)
-        s.connection_made(Transport())
-        server.player_sessions[p.index] = s
-        server.by_addr[(0, s.addr)] = s
-        sessions.append(s)
-    server._rebuild_active()
-    gone, kept = sessions
+        p = roster.add_player(core.world, team, 15.0, False)
+        c = Client(Kind.PLAYER, p, ("127.0.0.1", 9000 + i), 15.0)
+        core.add(c)
+        clients.append(c)
+    gone, kept = clients
     gone.obj.enabled = False  # what monitor.handle does on (dispdiscard 1 1)
-    server.world.refresh_on_pitch()
-    for s in sessions:
-        s.pending = [b"(done)\0"]
-    server.run_buffered()
-    assert gone.closed and (0, gone.addr) not in server.by_addr
-    assert server.player_sessions[gone.obj.index] is None and server.active == [kept]
+    core.world.refresh_on_pitch()
+    for c in clients:
+        core.receive(c, b"(done)\0")
+    core.run_buffered()
+    assert gone.closed and gone not in core.clients.all
+    assert core.clients.players[gone.obj.index] is None and core.clients.active == [kept]
     assert not kept.closed and kept.obj.done

@@ -186,63 +186,54 @@ def test_stranger_on_trainer_port_gets_rcssserver_answers():
         None, [b("(error connected_offline_coach_without_coach_mode)")])
 
 
-def _app_with_sessions(tmp_path):
-    """An in-process server (no sockets) with one player, a trainer and an online coach."""
-    from protocol.params import PlayerParam, ServerParam
+def _core_with_clients(tmp_path):
+    """The server's core (no sockets) with one player, a trainer and an online coach."""
+    from protocol.params import ServerParam
     from server import roster
-    from server.app import Server
+    from server.clients import Client, Kind
     from server.gamelog import Logs
-    from server.network import Session
+
+    from .core_kit import make_core
 
     sp = ServerParam()
     for k, v in dict(coach=True, text_log_dir=str(tmp_path), text_log_fixed=True,
                      text_log_fixed_name="t", game_logging=False).items():
         sp.set(k, v)
-    server = Server(sp, PlayerParam(), seed=1)
-    w = server.world
-    server.logs = Logs(w)
+    core = make_core(sp, seed=1)
+    w = core.world
+    core.logs = Logs(w)
     p = roster.add_player(w, "Keepers", 15.0, False)
-
-    def session(kind, obj):
-        return Session(kind, obj, ("127.0.0.1", 9), obj.version, server._on_session,
-                       server._on_session_error)
-
-    ps = session("player", p)
-    server.player_sessions[p.index] = ps
-    server._rebuild_active()
     t, _ = accept_trainer(w, b("(init (version 15))"), False)
-    ts = session("trainer", t)
-    server.trainer = ts
     c, _ = accept_online_coach(w, b("(init Keepers (version 15))"), [])
-    cs = session("coach", c)
-    server.coaches.append(cs)
-    for s in (ps, ts, cs):
-        s._queue.clear()
-    return server, ps, ts, cs
+    clients = [Client(kind, obj, ("127.0.0.1", 9), obj.version)
+               for kind, obj in ((Kind.PLAYER, p), (Kind.TRAINER, t), (Kind.COACH, c))]
+    for x in clients:
+        core.add(x)
+    return (core, *clients)
 
 
 def test_change_mode_announced_before_ok(tmp_path):
     """rcssserver: the referee's (hear T referee MODE) reaches everyone (trainer with ear on
     included) before the trainer's (ok change_mode)."""
-    server, ps, ts, _cs = _app_with_sessions(tmp_path)
-    server._execute(ts, b("(ear on)"))
-    ts._queue.clear()
+    core, ps, ts, _cs = _core_with_clients(tmp_path)
+    core.execute(ts, b("(ear on)"))
+    ts.outbox.clear()
     order = []
     ps.send = lambda d: order.append(("player", d))
     ts.send = lambda d: order.append(("trainer", d))
-    server._execute(ts, b("(change_mode play_on)"))
+    core.execute(ts, b("(change_mode play_on)"))
     assert order == [("player", b("(hear 0 referee play_on)")),
                      ("trainer", b("(hear referee 0 play_on)")),  # the trainer form
                      ("trainer", b("(ok change_mode)"))]
-    server.close()
+    core.close()
 
 
 def test_text_log_records_player_trainer_and_coach_commands(tmp_path):
-    server, ps, ts, cs = _app_with_sessions(tmp_path)
-    server._execute(ps, b("(dash 10)"))
-    server._execute(ts, b("(change_mode play_on)"))
-    server._execute(cs, b("(look)"))
-    server.close()
+    core, ps, ts, cs = _core_with_clients(tmp_path)
+    core.execute(ps, b("(dash 10)"))
+    core.execute(ts, b("(change_mode play_on)"))
+    core.execute(cs, b("(look)"))
+    core.close()
     assert (tmp_path / "t.rcl").read_text() == (
         "0,0\tRecv Keepers_1: (dash 10)\n"
         "0,0\tRecv Coach: (change_mode play_on)\n"
