@@ -51,9 +51,9 @@ def test_each_part_of_2005_alone():
     assert (ref.keepaway.turnover_time, ref.params, ref.square_noise) == (5, {}, False)
     noise = server_rules("2005:noise")
     assert (noise.keepaway.turnover_time, noise.params, noise.square_noise) == (4, {}, True)
-    assert server_rules("2005:dash").params == {"min_dash_power": "-100"}
-    assert server_rules("2005:ballstuck").params == {"ball_stuck_area": "0"}
-    assert server_rules("2005:defaults").params["ball_speed_max"] == "2.7"
+    assert server_rules("2005:dash").params == {"server::min_dash_power": "-100"}
+    assert server_rules("2005:ballstuck").params == {"server::ball_stuck_area": "0"}
+    assert server_rules("2005:defaults").params["server::ball_speed_max"] == "2.7"
     every = server_rules("2005:referee,dash,defaults,ballstuck,noise")
     whole = SERVER_PROFILES["2005"]
     assert (every.keepaway, every.params, every.square_noise) == \
@@ -85,7 +85,9 @@ def test_judge_counts_within_the_profiles_radius(rules):
 
 
 def test_2005_parameters_are_rcssserver_945s():
-    sp, _pp = apply_overrides(SERVER_PROFILES["2005"].overrides())
+    sp, pp = apply_overrides(SERVER_PROFILES["2005"].overrides())
+    assert (pp.player_types, pp.pt_max, pp.kick_rand_delta_factor) == (7, 3, 0.5)
+    assert len(generate_player_types(sp, pp, seed=1)) == 7
     assert (sp.min_dash_power, sp.ball_speed_max, sp.player_speed_max, sp.kick_rand) == \
         (-100.0, 2.7, 1.2, 0.0)
     assert (sp.stamina_max, sp.extra_stamina, sp.stamina_capacity, sp.ball_stuck_area) == \
