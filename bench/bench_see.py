@@ -11,6 +11,8 @@ x 55 landmarks in one vectorised pass) was measured at the same time and was slo
 
 from __future__ import annotations
 
+import math
+
 import random
 import statistics
 import sys
@@ -49,7 +51,8 @@ def scramble(w: World, players: list, rng: random.Random) -> None:
     for p in players:
         p.x, p.y = rng.uniform(-10, 10), rng.uniform(-10, 10)
         p.vx, p.vy = rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)
-        p.body, p.neck = rng.uniform(-180, 180), rng.uniform(-90, 90)
+        p.angle_body = math.radians(rng.uniform(-180, 180))
+        p.angle_neck = math.radians(rng.uniform(-90, 90))
 
 
 def one_by_one(w, players, rng):

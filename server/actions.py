@@ -9,13 +9,13 @@ placements are ``server.game_control``'s.
 
 from __future__ import annotations
 
-from math import cos, degrees, pi, radians, sin, sqrt
+from math import cos, pi, radians, sin, sqrt
 
-from protocol.angles import normalize_deg
+from protocol.angles import normalize_angle, normalize_deg
 
 from . import see_timing
 from .physics import ball_kickable, collisions, th
-from .see_math import RAD2DEG
+from .see_math import DEG2RAD, RAD2DEG
 from .world import (STATE_CATCH, STATE_CATCH_FAULT, STATE_KICK, STATE_KICK_FAULT,
                     STATE_TACKLE, STATE_TACKLE_FAULT, Player, World)
 
@@ -96,7 +96,9 @@ def turn(world: World, p: Player, moment: float) -> None:
     r = p.randp
     noise = world.rng_action.uniform(-r, r) if r > 0.0 else 0.0
     speed = sqrt(p.vx * p.vx + p.vy * p.vy)
-    p.body_next = normalize_deg(p.body + (1.0 + noise) * m / (1.0 + p.ptype.inertia_moment * speed))
+    # rcssserver's Player::turn: radians added to the committed radians, then normalised
+    p.angle_body_next = normalize_angle(
+        p.angle_body + (1.0 + noise) * (m * DEG2RAD) / (1.0 + p.ptype.inertia_moment * speed))
     p.turn_count += 1
     p.main_action = True
 
@@ -106,14 +108,16 @@ def turn_neck(world: World, p: Player, moment: float) -> None:
         return
     sp = world.sp
     m = _clamp(moment, sp.minneckmoment, sp.maxneckmoment)
-    p.neck_next = _clamp(p.neck + m, sp.minneckang, sp.maxneckang)
+    # rcssserver's Player::turn_neck: bound(Deg2Rad(min), neck + Deg2Rad(moment), Deg2Rad(max))
+    p.angle_neck_next = _clamp(p.angle_neck + m * DEG2RAD,
+                               sp.minneckang * DEG2RAD, sp.maxneckang * DEG2RAD)
     p.turn_neck_count += 1
     p.neck_done = True
 
 
 def _angle_from_body(p: Player, x: float, y: float) -> float:
     """Direction (rad) of a point relative to the committed body angle, in [-pi, pi]."""
-    a = th(x - p.x, y - p.y) - radians(p.body)
+    a = th(x - p.x, y - p.y) - p.angle_body
     if a < -pi:
         a += 2 * pi
     elif a > pi:
@@ -145,7 +149,7 @@ def kick(world: World, p: Player, power: float, direction: float) -> None:
     dist_ball = sqrt(rx * rx + ry * ry) - pt.player_size - sp.ball_size
     km = pt.kickable_margin
     eff = power * pt.kick_power_rate * (1.0 - 0.25 * dir_diff / pi - 0.25 * dist_ball / km)
-    a = radians(direction) + radians(p.body)
+    a = direction * DEG2RAD + p.angle_body
     ax = eff * cos(a)
     ay = eff * sin(a)
     if p.kick_rand > 0.0 and world.rules.square_noise:
@@ -181,7 +185,7 @@ def tackle(world: World, p: Player, arg: float, foul: bool = False) -> None:
     p.tackle_expires = sp.tackle_cycles
     p.tackle_count += 1
     ball = world.ball
-    brad = radians(p.body)
+    brad = p.angle_body
     c = cos(-brad)
     s = sin(-brad)
     dx = ball.x - p.x
@@ -267,7 +271,7 @@ def catch(world: World, p: Player, direction: float) -> None:
     l_max = sp.catchable_area_l + delta
     l_min = sp.catchable_area_l - delta
     half_w = sp.catchable_area_w * 0.5
-    ang = radians(p.body) + radians(direction)
+    ang = p.angle_body + direction * DEG2RAD
     ball = world.ball
     c = cos(-ang)
     s = sin(-ang)
@@ -290,7 +294,7 @@ def catch(world: World, p: Player, direction: float) -> None:
         ny = dy * f
         p.x += nx
         p.y += ny
-        p.body_next = degrees(th(nx, ny))
+        p.angle_body_next = th(nx, ny)
         p.vx = p.vy = 0.0
         if world.play_mode not in PENALTY_MODES:
             world.announce("goalie_catch_ball_" + p.side)
@@ -370,7 +374,7 @@ def pointto(world: World, p: Player, on: bool, dist: float = 0.0, direction: flo
     if p.arm_timer < sp.point_to_ban:
         return
     if on:
-        a = radians(p.body + p.neck) + radians(direction)
+        a = p.angle_body + p.angle_neck + direction * DEG2RAD
         p.arm_tx = p.x + dist * cos(a)
         p.arm_ty = p.y + dist * sin(a)
         p.arm_timer = 0

@@ -6,9 +6,9 @@ the caller after the periodic sense_body, as rcssserver does in ``doSendSenseBod
 
 from __future__ import annotations
 
-from math import cos, degrees, radians, sin, sqrt
+from math import cos, sin, sqrt
 
-from protocol.angles import normalize_deg
+from protocol.angles import normalize_angle
 
 from .physics import th
 
@@ -16,9 +16,21 @@ from .world import COLLIDE_BALL, COLLIDE_PLAYER, COLLIDE_POST, Player, World
 
 
 _RAD2DEG = 180.0 / 3.141592653589793
-"""rcssserver keeps angles in radians: (int)(neck_rad * RAD2DEG) makes -30 deg print as -29.
-``math.degrees(x)`` is ``x * _RAD2DEG`` and ``math.radians(x)`` is ``x * _DEG2RAD``, bit for bit."""
-_DEG2RAD = 3.141592653589793 / 180.0
+"""rcssserver's RAD2DEG: ``Rad2IDeg(a)`` is ``(int)(a * RAD2DEG)``, truncation toward zero."""
+
+
+def head_angle(p: Player) -> int:
+    """sense_body's ``head_angle``: ``Rad2IDeg(angleNeckCommitted())`` (bodysender.cpp)."""
+    return int(p.angle_neck * _RAD2DEG)
+
+
+def speed_dir(p: Player) -> int:
+    """sense_body's direction of the velocity relative to the head: ``Rad2IDeg(normalize_angle(
+    vel.th() - angleBodyCommitted() - angleNeckCommitted()))`` (bodysender.cpp)."""
+    a = th(p.vx, p.vy) - p.angle_body - p.angle_neck
+    if a < -3.141592653589793 or a > 3.141592653589793:
+        a = normalize_angle(a)
+    return int(a * _RAD2DEG)
 
 
 _COLLISION = {0: " (collision none)"}
@@ -42,8 +54,6 @@ def _v14(world: World, p: Player, v: int) -> bytes:
     message while its values are the same."""
     vx = p.vx
     vy = p.vy
-    neck = p.neck * _DEG2RAD  # radians(), the same product
-    head = (th(vx, vy) - p.body * _DEG2RAD - neck) * _RAD2DEG  # degrees(): the same product
     key = (p.say_count, p.turn_neck_count, p.catch_count, p.move_count, p.change_view_count,
            p.arm_movable, p.pointto_count, p.attentionto_count, p.tackle_expires,
            p.tackle_count, p.collided & 7, p.foul_expires, p.card, v, p.change_focus_count,
@@ -64,8 +74,8 @@ def _v14(world: World, p: Player, v: int) -> bytes:
     text = ("(sense_body %d (view_mode %s %s) (stamina %g %g %g) (speed %g %d) (head_angle %d)"
             " (kick %d) (dash %d) (turn %d)%s") % (
         world.time, p.view_quality, p.view_width, p.stamina, p.effort, p.capacity,
-        round(sqrt(vx * vx + vy * vy) / 0.01) * 0.01, int(normalize_deg(head)),
-        int(neck * _RAD2DEG), p.kick_count, p.dash_count, p.turn_count, tail)
+        round(sqrt(vx * vx + vy * vy) / 0.01) * 0.01, speed_dir(p),
+        head_angle(p), p.kick_count, p.dash_count, p.turn_count, tail)
     return text.encode("latin-1")
 
 
@@ -78,12 +88,11 @@ def _generic(world: World, p: Player, v: int) -> bytes:
     else:
         out.append(" (stamina %g %g)" % (p.stamina, p.effort))
     if v >= 6:
-        head = degrees(th(p.vx, p.vy) - radians(p.body) - radians(p.neck))
-        out.append(" (speed %g %d)" % (q_speed, int(normalize_deg(head))))
+        out.append(" (speed %g %d)" % (q_speed, speed_dir(p)))
     else:
         out.append(" (speed %g)" % q_speed)
     if v >= 5:
-        out.append(f" (head_angle {int(radians(p.neck) * _RAD2DEG)})")
+        out.append(f" (head_angle {head_angle(p)})")
     out.append(f" (kick {p.kick_count}) (dash {p.dash_count}) (turn {p.turn_count})"
                f" (say {p.say_count})")
     if v >= 5:
@@ -97,7 +106,7 @@ def _generic(world: World, p: Player, v: int) -> bytes:
         dist = 0.0
         head_i = 0
         if p.arm_expires > 0:
-            o = radians(p.body + p.neck)
+            o = p.angle_body + p.angle_neck
             dx = p.arm_tx - p.x
             dy = p.arm_ty - p.y
             c = cos(-o)
@@ -105,7 +114,7 @@ def _generic(world: World, p: Player, v: int) -> bytes:
             rx = dx * c - dy * s
             ry = dx * s + dy * c
             dist = round(sqrt(rx * rx + ry * ry) * 10.0) * 0.1
-            head_i = int(round(degrees(th(rx, ry)) * 10.0) * 0.1)
+            head_i = int(round(th(rx, ry) * _RAD2DEG * 10.0) * 0.1)
         out.append(f" (arm (movable {p.arm_movable}) (expires {p.arm_expires})"
                    f" (target %g {head_i}) (count {p.pointto_count}))" % dist)
         if p.attention_side is None:

@@ -2,7 +2,8 @@
 
 Sent right after sense_body to players of the sides with ``server::fullstate_l`` /
 ``fullstate_r`` on (the core decides who gets one; clients before v5 get nothing: ``None``).
-Raw world coordinates for both teams (no mirroring), angles in degrees.
+Raw world coordinates for both teams (no mirroring), angles in degrees (``Rad2Deg`` of the
+players' radians).
 
 v8+ layout::
 
@@ -24,7 +25,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from server.see_math import quantize, rad2ideg_round
+from server.see_math import RAD2DEG, quantize, rad2ideg_round
 
 _Q3 = float.fromhex("0x1.0624de0000000p-10")  # the C++ float constant .001f, as a double
 
@@ -42,7 +43,7 @@ def _arm_target(p: Any) -> tuple[float, float]:
         return 0.0, 0.0
     dx = p.arm_tx - p.x
     dy = p.arm_ty - p.y
-    a = -math.radians(p.body + p.neck)
+    a = -(p.angle_body + p.angle_neck)
     rx = dx * math.cos(a) - dy * math.sin(a)
     ry = dx * math.sin(a) + dy * math.cos(a)
     return math.sqrt(rx * rx + ry * ry), (math.atan2(ry, rx) if (rx or ry) else 0.0)
@@ -69,7 +70,8 @@ def _player_v8(v: float, q: Any) -> str:
         ident = "%s %d%s %d" % (q.side, q.unum, " g" if q.goalie else "", q.type_id)
     else:
         ident = "%s %d %s" % (q.side, q.unum, "g" if q.goalie else str(q.type_id))
-    parts = [" ((p %s) %g %g %g %g %g %g" % (ident, q.x, q.y, q.vx, q.vy, q.body, q.neck)]
+    parts = [" ((p %s) %g %g %g %g %g %g" % (ident, q.x, q.y, q.vx, q.vy, q.angle_body * RAD2DEG,
+                                             q.angle_neck * RAD2DEG)]
     if q.arm_expires > 0:
         dist, head = _arm_target(q)
         parts.append(" %g %g" % (dist, head))
@@ -87,7 +89,8 @@ def _player_v8(v: float, q: Any) -> str:
 def _player_v5(q: Any) -> str:
     return " (%s_%d %g %g %g %g %g %g %g %g %g)" % (
         q.side, q.unum, quantize(q.x, _Q3), quantize(q.y, _Q3), quantize(q.vx, _Q3),
-        quantize(q.vy, _Q3), quantize(q.body, _Q3), quantize(q.neck, _Q3), int(q.stamina),
+        quantize(q.vy, _Q3), quantize(q.angle_body * RAD2DEG, _Q3),
+        quantize(q.angle_neck * RAD2DEG, _Q3), int(q.stamina),
         quantize(q.effort, 0.0001), quantize(q.recovery, 0.0001))
 
 

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 from protocol.landmarks import (GOAL_POST_RADIUS, PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH,
                                 PITCH_LENGTH, PITCH_MARGIN, PITCH_WIDTH)
 from server.physics import collisions
+from server.see_math import DEG2RAD
 from server.world import TEAM_SIZE
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -75,8 +76,9 @@ def place_ball(world: "World", x: float, y: float, vx: float = 0.0, vy: float = 
 
 def move_player(world: "World", side: str | None, unum: int, x: float, y: float,
                 body: float | None = None, vel: tuple[float, float] | None = None) -> bool:
-    """``Stadium::movePlayer``: place a connected player, optionally turning it and setting its
-    velocity (degrees; acceleration kept), then separate colliding objects.  False if there is
+    """``Stadium::movePlayer``: place a connected player, optionally turning it (``body`` in
+    degrees, taken to radians as ``Deg2Rad``) and setting its velocity (acceleration kept), then
+    separate colliding objects.  False if there is
     no such player."""
     if side not in ("l", "r") or not 1 <= unum <= TEAM_SIZE:
         return False
@@ -85,7 +87,7 @@ def move_player(world: "World", side: str | None, unum: int, x: float, y: float,
         return False
     p.x, p.y = x, y
     if body is not None:
-        p.body = p.body_next = body
+        p.angle_body = p.angle_body_next = body * DEG2RAD
     if vel is not None:
         p.vx, p.vy = vel
     collisions(world)

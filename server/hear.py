@@ -60,7 +60,7 @@ def _direction(listener: Any, speaker: Any) -> float:
     dx = speaker.x - listener.x
     dy = speaker.y - listener.y
     th = math.atan2(dy, dx) if (dx != 0.0 or dy != 0.0) else 0.0
-    return normalize_angle(th - listener.body * DEG2RAD)
+    return normalize_angle(th - listener.angle_body)
 
 
 def _coach_lines(world: Any, p: Any) -> list[str]:

@@ -20,7 +20,7 @@ import re
 from typing import TYPE_CHECKING
 
 from protocol.params import MONITOR_VERSION
-from server.see_math import quantize
+from server.see_math import RAD2DEG, quantize
 from server.game_control import (ball_pos_info, call_foul, drop_ball, kick_off, move_player,
                                  set_play_mode)
 from server.trainer import datagram_text, do_move
@@ -57,7 +57,8 @@ def player_items(world: "World", version: int) -> str:
     out = []
     for p in world.players:
         s = (f" (({p.side} {p.unum}) {p.type_id} {hex(p.state) if p.state else 0}"
-             f" {_q(p.x)} {_q(p.y)} {_q(p.vx)} {_q(p.vy)} {_qd(p.body)} {_qd(p.neck)}")
+             f" {_q(p.x)} {_q(p.y)} {_q(p.vx)} {_q(p.vy)} {_qd(p.angle_body * RAD2DEG)}"
+             f" {_qd(p.angle_neck * RAD2DEG)}")
         if p.pointing:
             s += f" {_q(p.arm_tx)} {_q(p.arm_ty)}"
         s += f" (v {'h' if p.view_quality == 'high' else 'l'} {_qd(p.visible_angle)})"

@@ -9,9 +9,9 @@ run reproduces its values to the last printed digit.
 
 from __future__ import annotations
 
-from math import atan2, cos, degrees, pi, radians, sin, sqrt
+from math import atan2, cos, pi, radians, sin, sqrt
 
-from protocol.angles import normalize_deg
+from protocol.angles import normalize_angle
 from protocol.landmarks import GOAL_POST_RADIUS, PITCH_LENGTH
 
 from .world import (COLLIDE_BALL, COLLIDE_PLAYER, COLLIDE_POST, STATE_BALL_COLLIDE,
@@ -86,8 +86,8 @@ def step(world: World) -> None:
     mode = world.play_mode
     if mode == "before_kick_off":
         for p in players:
-            p.body = p.body_next
-            p.neck = p.neck_next
+            p.angle_body = p.angle_body_next
+            p.angle_neck = p.angle_neck_next
             p.vx = p.vy = p.ax = p.ay = 0.0
         world.stoppage += 1
         _analyse(world)
@@ -158,7 +158,7 @@ def _apply_dash(world: World, p: Player) -> None:
         p.stamina = max(0.0, p.stamina - total)
         return
     arx, ary = _leg_accel(world, p, rp, p.dash_rd, rc2)
-    brad = radians(p.body)
+    brad = p.angle_body
     bux = cos(brad)
     buy = sin(brad)
     vlx = p.vx + alx
@@ -176,7 +176,7 @@ def _apply_dash(world: World, p: Player) -> None:
         if omega != 0.0:
             r = p.randp
             noise = world.rng_action.uniform(-r, r) if r > 0.0 else 0.0
-            p.body_next = normalize_deg(degrees(radians(p.body) + (1.0 + noise) * omega))
+            p.angle_body_next = normalize_angle(p.angle_body + (1.0 + noise) * omega)
     p.stamina = max(0.0, p.stamina - total)
 
 
@@ -200,9 +200,9 @@ def _leg_accel(world: World, p: Player, leg_power: float, leg_dir: float,
     if p.y < 0.0:
         mag /= (sp.slowness_on_top_for_left_team if p.side == "l"
                 else sp.slowness_on_top_for_right_team)
-    ang = p.body * _DEG2RAD + leg_dir * _DEG2RAD  # radians(), the same product
+    ang = p.angle_body + leg_dir * _DEG2RAD  # normalize_angle(body + Deg2Rad(dir)) (leg.cpp)
     if ang < -pi or ang > pi:
-        ang = radians(normalize_deg(p.body + leg_dir))
+        ang = normalize_angle(ang)
     ax = mag * cos(ang)
     ay = mag * sin(ang)
     if power < 0.0:
@@ -222,7 +222,7 @@ def _move_all(world: World) -> None:
     h = world.ball_holder
     if h is not None:
         r = h.ptype.player_size + world.sp.ball_size
-        a = radians(h.body)
+        a = h.angle_body
         b = world.ball
         b.x = h.x + r * cos(a)
         b.y = h.y + r * sin(a)
@@ -251,8 +251,8 @@ def _inc(world: World, o) -> None:
         randp = o.randp
         decay = pt.player_decay
         size = pt.player_size
-        o.body = o.body_next
-        o.neck = o.neck_next
+        o.angle_body = o.angle_body_next
+        o.angle_neck = o.angle_neck_next
     vx = o.vx
     vy = o.vy
     ax = o.ax
@@ -289,6 +289,10 @@ def _inc(world: World, o) -> None:
         _wind(world, o, sp.ball_weight if is_ball else sp.player_weight)
         vx = o.vx
         vy = o.vy
+    else:
+        # MPObject::_inc adds wind() = (0, 0) all the same, which turns a -0 speed into +0
+        vx += 0.0
+        vy += 0.0
     x = o.x
     nx = x + vx
     rad = GOAL_POST_RADIUS + size

@@ -104,8 +104,8 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
     # the next before_kick_off step copies that over: whether a first turn turns from 180 or
     # from 0 would depend on the step the client's answer lands in (start-up timing), so
     # every player starts at 0, which is what any show or see after that step says anyway.
-    p.body = 0.0
-    p.body_next = 0.0
+    p.angle_body = 0.0
+    p.angle_body_next = 0.0
     _set_noise(world, p)
     world.recover(p)
     if version >= 18:

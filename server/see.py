@@ -207,8 +207,8 @@ class _Observer:
         self.x = x = p.x
         self.y = y = p.y
         self.vx, self.vy = p.vx, p.vy
-        self.body = body = p.body * DEG2RAD
-        self.head = head = p.neck * DEG2RAD
+        self.body = body = p.angle_body
+        self.head = head = p.angle_neck
         self.half = view_angle(sp, p) * 0.5
         self.high = p.view_quality == "high"
         if self.version >= 18.0:
@@ -404,10 +404,10 @@ def _point_dir(o: _Observer, q: Any, d: float, rng: Any) -> str:
     """`` POINT_DIR`` while ``q`` points (v8+), with rcssserver's distance-dependent noise."""
     dx = q.arm_tx - q.x
     dy = q.arm_ty - q.y
-    qhead = q.body * DEG2RAD + q.neck * DEG2RAD
+    qhead = q.angle_body + q.angle_neck
     rel = (_atan2(dy, dx) if (dx != 0.0 or dy != 0.0) else 0.0) - qhead
     rel = _atan2(math.sin(rel), math.cos(rel))
-    direction = rel + q.neck * DEG2RAD + q.body * DEG2RAD - o.body - o.head
+    direction = rel + q.angle_neck + q.angle_body - o.body - o.head
     sigma = (d / o.pt.team_too_far_length) ** 4 * (PI - _POINT_MIN_NOISE) + _POINT_MIN_NOISE
     return " " + itext(o.deg(normalize_angle(rng.gauss(direction, sigma))))
 
@@ -495,13 +495,13 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
         if v < 4.0:
             out.append(" (%s %s %s%s)" % (name, ntext, dtext, chg))
             continue
-        qbody = q.body * DEG2RAD
+        qbody = q.angle_body
         a = normalize_angle(qbody - obody - ohead)
         body_dir = _INT_TEXT[(round(a * RAD2DEG) if rnd else int(a * RAD2DEG)) + 360]
         if v < 5.0:
             out.append(" (%s %s %s%s %s)" % (name, ntext, dtext, chg, body_dir))
             continue
-        a = normalize_angle(q.neck * DEG2RAD + qbody - obody - ohead)
+        a = normalize_angle(q.angle_neck + qbody - obody - ohead)
         head_dir = _INT_TEXT[(round(a * RAD2DEG) if rnd else int(a * RAD2DEG)) + 360]
         if v < 8.0:
             out.append(" (%s %s %s%s %s %s)" % (name, ntext, dtext, chg, body_dir, head_dir))

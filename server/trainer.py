@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Iterable
 from protocol.sexp import fmt_num
 from server.game_control import (ball_pos_info, kick_off, move_player, place_ball, set_play_mode,
                                  substitute)
+from server.see_math import RAD2DEG
 from server.world import PLAY_MODE_ID, TEAM_SIZE
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -102,8 +103,8 @@ def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) 
     else:
         parts = [f"((goal r) 52.5 0) ((goal l) -52.5 0) ((ball) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
     for p in world.on_pitch:
-        body = int(round(p.body))
-        neck = int(round(p.neck))
+        body = round(p.angle_body * RAD2DEG)  # Rad2IDegRound (visualsendercoach.cpp)
+        neck = round(p.angle_neck * RAD2DEG)
         if version < 7:
             parts.append(f"((player {p.team} {p.unum}{' goalie' if p.goalie else ''}) {g(p.x)} {g(p.y)} "
                          f"{body} {neck} {g(p.vx)} {g(p.vy)})")

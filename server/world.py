@@ -2,11 +2,15 @@
 
 Conventions (those of rcssserver, ``src/object.h``, ``src/utility.h``):
 
-* Units: metres, metres per cycle, metres per cycle squared; angles in **degrees**.
+* Units: metres, metres per cycle, metres per cycle squared; command and sensor angles in
+  degrees, the players' body and neck angles in **radians**, as rcssserver keeps them: every
+  turn adds radians to radians, and every printed angle is converted once, at the output, so
+  the integers a client reads come out of the same floating-point operations as rcssserver's.
 * World frame: origin at the centre spot, +x towards the right team's goal (x = +52.5), +y towards
   the bottom touch line (y = +34).  Angle 0 = +x, positive angles turn towards +y (clockwise on a
-  monitor).  ``Player.body`` is the world body direction in (-180, 180]; ``Player.neck`` is the
-  head relative to the body, within [minneckang, maxneckang].
+  monitor).  ``Player.angle_body`` is the world body direction in [-pi, pi];
+  ``Player.angle_neck`` is the head relative to the body, within [minneckang, maxneckang]
+  (converted to radians).
 * Everything here is in raw world coordinates for both teams.  The right team's mirroring exists
   only in the ``move`` command input; sensors work with relative quantities, so no mirroring is
   stored anywhere.
@@ -101,8 +105,9 @@ class Player:
     ``protocol.params.PlayerType`` in use) and ``type_id``.
 
     Kinematics: ``x, y`` (m), ``vx, vy`` (m/cycle, after the last step's decay), ``ax, ay``
-    (acceleration to apply at the next step), ``body`` (deg, world) and ``neck`` (deg, relative to
-    the body).  ``body_next``/``neck_next`` are the uncommitted angles set by turn/turn_neck at
+    (acceleration to apply at the next step), ``angle_body`` (rad, world) and ``angle_neck`` (rad,
+    relative to the body): rcssserver's committed angles, which every sensor reads.
+    ``angle_body_next``/``angle_neck_next`` are the uncommitted angles set by turn/turn_neck at
     receive time; the step commits them.
 
     Body: ``stamina``, ``effort``, ``recovery``, ``capacity`` (stamina capacity left).
@@ -139,13 +144,14 @@ class Player:
     ``body_key`` / ``body_tail``: the last sense_body tail and the values it was made of
     (``server.body``; the tail rarely changes, so it is formatted only when they do).
 
-    To set a body angle from outside a command (trainer move, catch), set ``body`` and
-    ``body_next`` together.
+    To set a body angle from outside a command (trainer move, catch), set ``angle_body`` and
+    ``angle_body_next`` together.
     """
 
     __slots__ = (
         "side", "unum", "team", "version", "goalie", "ptype", "type_id", "enabled",
-        "x", "y", "vx", "vy", "ax", "ay", "body", "neck", "body_next", "neck_next",
+        "x", "y", "vx", "vy", "ax", "ay", "angle_body", "angle_neck", "angle_body_next",
+        "angle_neck_next",
         "stamina", "effort", "recovery", "capacity",
         "view_width", "view_quality", "visible_angle", "synch_see", "gaussian_see", "see_count",
         "focus_dist", "focus_dir",
@@ -172,7 +178,7 @@ class Player:
         self.enabled = False
         self.x, self.y = self.parking_spot()
         self.vx = self.vy = self.ax = self.ay = 0.0
-        self.body = self.neck = self.body_next = self.neck_next = 0.0
+        self.angle_body = self.angle_neck = self.angle_body_next = self.angle_neck_next = 0.0
         self.stamina = self.effort = self.recovery = self.capacity = 0.0
         self.view_width = "normal"
         self.view_quality = "high"

@@ -19,6 +19,8 @@ gives (documented in docs/coach.md), the built-in referee keeps it exactly.
 
 from __future__ import annotations
 
+import math
+
 import random
 import tempfile
 from dataclasses import dataclass
@@ -60,7 +62,7 @@ class SideBySide:
                           keepaway_log_fixed=True, keepaway_log_fixed_name="builtin")
         keepaway_teams(w, keepers, takers)
         for i, p in enumerate(w.enabled_players()):
-            p.body = float(25 * i - 90)
+            p.angle_body = math.radians(25 * i - 90)
         # The first kick-off re-seeds the world's generators: have it now, then start the
         # referee and the coach from equal generators (the coach draws a layout before the
         # referee does, so they cannot share one).
@@ -108,7 +110,7 @@ class SideBySide:
         w = self.world
         b = w.ball
         return ((b.x, b.y, b.vx, b.vy),
-                tuple((p.side, p.unum, p.x, p.y, p.vx, p.vy, p.body, p.stamina)
+                tuple((p.side, p.unum, p.x, p.y, p.vx, p.vy, p.angle_body, p.stamina)
                       for p in w.enabled_players()))
 
     def _apply(self, frame: Frame) -> None:
@@ -141,7 +143,7 @@ class SideBySide:
             elif words[:2] == ["move", "player"]:
                 side = w.side_of(words[2])
                 x, y, body, vx, vy = map(float, words[4:])
-                players[(side, int(words[3]))][:5] = [x, y, vx, vy, body]
+                players[(side, int(words[3]))][:5] = [x, y, vx, vy, math.radians(body)]
             elif words == ["recover"]:
                 for rest in players.values():
                     rest[5] = w.sp.stamina_max

@@ -1,5 +1,6 @@
 """The server's built-in keepaway referee (server.keepaway) on a constructed world."""
 
+import math
 from pathlib import Path
 
 from coach.rules import kwy_header, Region
@@ -15,7 +16,7 @@ def keepaway_world(tmp_path, keepers=3, takers=2, **over):
     w = capture_world(**params)
     keepaway_teams(w, keepers, takers)
     for p in w.enabled_players():
-        p.body = 33.0
+        p.angle_body = math.radians(33.0)
         p.stamina = 100.0
     ref = KeepawayReferee(w)
     w.referees.append(ref)
@@ -36,7 +37,7 @@ def test_first_play_on_writes_header_and_resets(tmp_path):
     set_play_mode(w, "play_on")
     assert ref.episode == 1 and (ref.keepers, ref.takers) == (3, 2)
     assert (w.ball.x, w.ball.y, w.ball.vx) == (-6, -6, 0)
-    assert all(p.stamina == 8000 and p.body == 33.0 for p in w.players if p.enabled)
+    assert all(p.stamina == 8000 and p.angle_body == math.radians(33.0) for p in w.players if p.enabled)
     assert "training Keepaway 1" not in w.referee_out
     for p in w.players[11:13]:
         assert -10 <= p.x <= -7 and 7 <= p.y <= 10

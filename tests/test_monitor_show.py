@@ -1,5 +1,6 @@
 """Monitor show messages and commands on a constructed world, against rcssserver 19 captures."""
 
+import math
 from pathlib import Path
 
 import pytest
@@ -106,7 +107,7 @@ def test_monitor_commands():
     assert w.play_mode == "play_on" and (w.ball.x, w.ball.y) == (10, -10)
     assert mon.handle(w, b"(dispplayer 1 1 160 320 45)\0") == []
     p = w.player("l", 1)
-    assert (p.x, p.y, p.body) == (10, 20, 45)
+    assert (p.x, p.y, p.angle_body) == (10, 20, math.radians(45))
     assert mon.handle(w, b"(dispbye)\0") == [] and mon.closed
 
 

@@ -106,7 +106,7 @@ def test_negative_dash(profile, x):
     w = world_of(profile, player_rand=0)
     w.play_mode = "play_on"
     p = w.player("l", 1)
-    p.x, p.y, p.body, p.vx, p.vy = 10.0, 10.0, 0.0, 0.0, 0.0  # far from the others and the ball
+    p.x, p.y, p.angle_body, p.vx, p.vy = 10.0, 10.0, 0.0, 0.0, 0.0  # far from the others and the ball
     actions.dash(w, p, -100.0)
     physics.step(w)
     assert p.x == pytest.approx(10.0 + x, abs=1e-9) and p.y == pytest.approx(10.0, abs=1e-12)
@@ -142,7 +142,7 @@ def test_kick_noise_shape(profile):
     b = w.ball
     extra = []
     for _ in range(500):
-        p.x, p.y, p.body, p.main_action = 0.0, 0.0, 0.0, False
+        p.x, p.y, p.angle_body, p.main_action = 0.0, 0.0, 0.0, False
         b.x, b.y, b.vx, b.vy, b.ax, b.ay = 0.5, 0.0, 0.0, 0.0, 0.0, 0.0
         actions.kick(w, p, 100.0, 0.0)
         dist = 0.5 - w.sp.player_size - w.sp.ball_size

@@ -3,6 +3,8 @@ physics_norand_lowstamina_v15.txt and check ours is the same datagram; plus the 
 
 from __future__ import annotations
 
+import math
+
 from pathlib import Path
 
 from protocol.params import PlayerParam, PlayerType, ServerParam
@@ -49,7 +51,8 @@ def world_from(client: str, msg: str):
         p.enabled = True
         p.goalie = head[3] == "g"
         p.type_id = head[-1]
-        p.x, p.y, p.vx, p.vy, p.body, p.neck = obj[1:7]
+        p.x, p.y, p.vx, p.vy = obj[1:5]
+        p.angle_body, p.angle_neck = math.radians(obj[5]), math.radians(obj[6])
         stamina = obj[7]
         p.stamina, p.effort, p.recovery, p.capacity = stamina[1:5]
         flags = obj[8:]

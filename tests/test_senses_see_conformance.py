@@ -11,6 +11,8 @@ byte (names, distances, directions, ``-0``, field order).
 
 from __future__ import annotations
 
+import math
+
 import re
 from pathlib import Path
 
@@ -20,6 +22,7 @@ from protocol.params import PlayerParam, PlayerType, ServerParam
 from server.see import see_message
 from server.see_timing import change_view
 from server.world import World
+from tests.see_compare import DROP, KEEP, object_errors
 from tests.shared import CONFORMANCE
 
 CAPTURE = CONFORMANCE / "see_scene_v15.txt"
@@ -37,23 +40,6 @@ PLACEMENT = {
 BALL = (-10.5, -2.5)
 
 
-class ConstRng:
-    """``random()`` always returns ``u``: 0.0 drops every optional field, ~1 keeps them all."""
-
-    def __init__(self, u: float) -> None:
-        self.u = u
-
-    def random(self) -> float:
-        return self.u
-
-    def gauss(self, mu: float, sigma: float) -> float:
-        return mu
-
-
-KEEP = ConstRng(1.0 - 1e-12)
-DROP = ConstRng(0.0)
-
-
 def build_world():
     sp = ServerParam()
     w = World(sp, PlayerParam(), [PlayerType.default(sp)], seed=1)
@@ -63,41 +49,10 @@ def build_world():
     for client, (side, unum, team, ver, x, y, body, neck) in PLACEMENT.items():
         p = w.player(side, unum)
         p.team, p.version, p.enabled = team, float(ver), True
-        p.x, p.y, p.body, p.neck = float(x), float(y), float(body), float(neck)
+        p.x, p.y, p.angle_body, p.angle_neck = float(x), float(y), math.radians(body), math.radians(neck)
         players[client] = p
     w.refresh_on_pitch()
     return w, players
-
-
-def split_objects(see: str) -> list[str]:
-    """Top-level object texts of a see message: ``((f c) 10 0 0 0)`` ..."""
-    body = see.rstrip("\0")
-    assert body.startswith("(see ") and body.endswith(")")
-    inner = body[5:-1]
-    objs, depth, start = [], 0, None
-    for i, ch in enumerate(inner):
-        if ch == "(":
-            if depth == 0:
-                start = i
-            depth += 1
-        elif ch == ")":
-            depth -= 1
-            if depth == 0:
-                objs.append(inner[start:i + 1])
-    return objs
-
-
-_FULL = re.compile(r'^\(\(p "([^"]+)" \d+(?: goalie)?\) (.*)\)$')
-
-
-def team_only(full: str) -> str | None:
-    """The "(p TEAM)" form rcssserver sends when it drops a player's number."""
-    m = _FULL.match(full)
-    if not m:
-        return None
-    fields = m.group(2).split()
-    keep = fields[:2] if len(fields) >= 6 else fields[:1]  # high: dist dir; low: dir
-    return '((p "%s") %s)' % (m.group(1), " ".join(keep))
 
 
 def captured_sees():
@@ -125,23 +80,8 @@ def compare(client: str, see: str, mode: tuple[str, str]) -> tuple[bool, list[st
     w, players = build_world()
     p = players[client]
     assert change_view(w.sp, p, *mode)
-    keep = split_objects(see_message(w, p, KEEP).decode())
-    drop = split_objects(see_message(w, p, DROP).decode())
-    got = split_objects(see)
-    errors = []
-    if len(got) != len(keep):
-        return False, [f"{len(got)} objects captured, {len(keep)} ours: {see} // {keep}"]
-    exact = True
-    for c, k, d in zip(got, keep, drop):
-        if c == k:
-            continue
-        exact = False
-        if c == d:
-            continue
-        if d.startswith("((p) ") and c == team_only(k):
-            continue
-        errors.append(f"{client} {mode}: captured {c} ours {k} / {d}")
-    return exact, errors
+    return object_errors(see, see_message(w, p, KEEP).decode(), see_message(w, p, DROP).decode(),
+                         f"{client} {mode}")
 
 
 SEES = list(captured_sees())

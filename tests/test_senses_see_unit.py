@@ -13,7 +13,7 @@ from server.see_math import noisy_dist, quantize, rint
 from server.see_timing import (change_view, cycle_schedule, first_schedule, see_interval,
                                sees_due, synch_see_on, ticks_due, view_angle, visual_due)
 from server.world import World
-from tests.test_senses_see_conformance import DROP, KEEP, split_objects
+from tests.see_compare import DROP, KEEP, split_objects
 
 
 def world(version: float = 15.0):
@@ -24,7 +24,7 @@ def world(version: float = 15.0):
     me = w.player("l", 1)
     me.team, me.version, me.enabled = "A", version, True
     w.refresh_on_pitch()
-    me.x, me.y, me.body, me.neck = -30.0, 20.0, 0.0, 0.0
+    me.x, me.y, me.angle_body, me.angle_neck = -30.0, 20.0, 0.0, 0.0
     w.ball.x, w.ball.y = 100.0, 100.0  # far away, out of every cone
     return w, me
 
@@ -74,13 +74,13 @@ def test_near_zone_behind_is_reported_with_close_names():
     other(w, "r", 4, 2.0, -90.0)
     assert objs(w, me, kind="((P)") == ["((P) 2 -90)"]
     # a flag 2 m behind: (f l b) is at (-52.5, 34)
-    me.x, me.y, me.body = -50.5, 34.0, 0.0
+    me.x, me.y, me.angle_body = -50.5, 34.0, 0.0
     assert "((F) 2 180)" in objs(w, me)
 
 
 def test_rotated_head_moves_the_cone():
     w, me = world()
-    me.body, me.neck = 90.0, -60.0  # head at +30 deg
+    me.angle_body, me.angle_neck = math.radians(90.0), math.radians(-60.0)  # head at +30 deg
     place_ball(w, me, 10.0, 70.0)
     assert objs(w, me, kind="((b)") == ["((b) 10 40 0 0)"]
     place_ball(w, me, 10.0, 80.0)
@@ -111,7 +111,7 @@ def test_goalie_and_teammate_names_and_v13_flags():
     w, me = world()
     q = other(w, "l", 5, 10.0, 10.0)
     q.goalie = True
-    q.body, q.neck = 45.0, 30.0
+    q.angle_body, q.angle_neck = math.radians(45.0), math.radians(30.0)
     q.tackle_expires = 3
     assert objs(w, me, kind="((p") == ['((p "A" 5 goalie) 10 10 0 0 45 75 t)']
     q.tackle_expires = 0
@@ -139,7 +139,7 @@ def test_pointing_direction_v8():
 def test_player_fields_and_rounding_by_version(version, expect):
     w, me = world(version)
     q = other(w, "r", 3, 10.0, 10.6)
-    q.body = 19.6
+    q.angle_body = math.radians(19.6)
     assert objs(w, me, kind="((p") == [expect]
 
 
@@ -173,7 +173,7 @@ def test_lines_inside_and_outside_the_pitch():
     w, me = world()
     lines = [o for o in objs(w, me) if o.startswith("((l ")]
     assert len(lines) == 1 and lines[0].startswith("((l r) ") and lines[0].endswith(" 90)")
-    me.x, me.y, me.body = -55.0, 36.0, -45.0  # outside the bottom-left corner, looking in
+    me.x, me.y, me.angle_body = -55.0, 36.0, math.radians(-45.0)  # outside the bottom-left corner, looking in
     lines = [o for o in objs(w, me) if o.startswith("((l ")]
     assert [ln.split(")")[0] for ln in lines] == ["((l l", "((l t"]
 
@@ -316,7 +316,8 @@ def test_cone_pretest_never_drops_a_flag():
             me.x, me.y = f.x + rng.uniform(-4, 4), f.y + rng.uniform(-4, 4)
         else:
             me.x, me.y = rng.uniform(-60, 60), rng.uniform(-42, 42)
-        me.body, me.neck = rng.uniform(-180, 180), rng.uniform(-90, 90)
+        me.angle_body = math.radians(rng.uniform(-180, 180))
+        me.angle_neck = math.radians(rng.uniform(-90, 90))
         me.synch_see = n % 5 == 0
         me.view_width, me.view_quality = modes[n % 6] if not me.synch_see else (modes[n % 6][0], "high")
         half = view_angle(sp, me) * 0.5
@@ -324,13 +325,13 @@ def test_cone_pretest_never_drops_a_flag():
         for fl in FLAGS:
             dx, dy = fl.x - me.x, fl.y - me.y
             d = math.sqrt(dx * dx + dy * dy)
-            a = norm(norm(math.atan2(dy, dx) - math.radians(me.body)) - math.radians(me.neck))
+            a = norm(norm(math.atan2(dy, dx) - me.angle_body) - me.angle_neck)
             if abs(a) < half and d < 125.096:
                 expect.append("(%s)" % fl.name)
             elif d <= 3.0:
                 expect.append("(G)" if fl.name[0] == "g" else "(F)")
         got = [o[1:o.index(")") + 1] for o in objs(w, me) if o[2] in "fgFG"]
-        assert got == expect, (me.x, me.y, me.body, me.neck, me.view_width)
+        assert got == expect, (me.x, me.y, me.angle_body, me.angle_neck, me.view_width)
 
 
 def test_flag_candidates_give_the_same_sees_as_all_flags(monkeypatch):
@@ -365,7 +366,8 @@ def test_flag_candidates_give_the_same_sees_as_all_flags(monkeypatch):
     def sees():
         out = []
         for version, x, y, body, neck, width in cases:
-            me.version, me.x, me.y, me.body, me.neck = version, x, y, body, neck
+            me.version, me.x, me.y = version, x, y
+            me.angle_body, me.angle_neck = math.radians(body), math.radians(neck)
             me.view_width = width
             out.append(see_message(w, me, random.Random(5)))
         return out
@@ -397,7 +399,8 @@ def test_see_caches_stay_bounded(monkeypatch):
     for _ in range(600):
         before = see_mod._stored
         me.x, me.y = rng.uniform(-52, 52), rng.uniform(-34, 34)
-        me.body, me.neck = rng.uniform(-180, 180), rng.uniform(-90, 90)
+        me.angle_body = math.radians(rng.uniform(-180, 180))
+        me.angle_neck = math.radians(rng.uniform(-90, 90))
         me.vx, me.vy = rng.uniform(-1, 1), rng.uniform(-1, 1)
         q.x, q.y = me.x + rng.uniform(-20, 20), me.y + rng.uniform(-20, 20)
         w.ball.x, w.ball.y = me.x + rng.uniform(-20, 20), me.y + rng.uniform(-20, 20)

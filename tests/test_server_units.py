@@ -3,6 +3,8 @@ command semantics (clamping, one main action per cycle, say limits, freezes)."""
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from protocol.params import PlayerParam, ServerParam, generate_player_types
@@ -100,7 +102,8 @@ def test_one_main_action_and_clamping():
     p.x, p.y = 0.0, 10.0
     assert commands.execute(w, p, b"(turn 30)(dash 100)(turn_neck 500)(turn_neck 10)\0") == []
     physics.step(w)
-    assert p.body == 30.0 and p.neck == 90.0  # turn_neck clamped, the second ignored
+    # turn_neck clamped, the second ignored
+    assert p.angle_body == math.radians(30.0) and p.angle_neck == math.radians(90.0)
     assert p.dash_count == 0 and p.turn_count == 1 and p.turn_neck_count == 1
     commands.execute(w, p, b"(dash 1000 44.6)\0")
     physics.step(w)
@@ -154,12 +157,12 @@ def test_non_finite_arguments_are_ignored():
     the fast path's plain numbers are never checked and always run."""
     w = _world()
     p = roster.add_player(w, "A", 15.0, False)
-    body = p.body_next
+    body = p.angle_body_next
     for junk in [b"(turn 1e400)\0", b"(turn nan)\0", b"(dash inf)\0", b"(dash nan 10)\0"]:
         commands.execute(w, p, junk)
-    assert p.body_next == body and not p.dash_pending and p.turn_count == 0
+    assert p.angle_body_next == body and not p.dash_pending and p.turn_count == 0
     commands.execute(w, p, b"(turn 30)\0")
-    assert p.turn_count == 1 and p.body_next != body
+    assert p.turn_count == 1 and p.angle_body_next != body
 
 
 def test_long_junk_is_not_memoised():

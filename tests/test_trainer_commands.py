@@ -60,7 +60,7 @@ def test_trainer_session_as_captured(trainer_world):
     assert (w.ball.x, w.ball.y, w.ball.vx, w.ball.vy) == (5, 5, 1, -1)
     assert run(t, w, "(move (player Keepers 1) -3 3 90 0 0)") == ["(ok move)"]
     p = w.player("l", 1)
-    assert (p.x, p.y, p.body) == (-3, 3, 90)
+    assert (p.x, p.y, p.angle_body) == (-3, 3, math.radians(90))
     assert b"((p \"Keepers\" 1) -3 3 0 0 90 0)" in t.see_global(w)
     assert run(t, w, "(recover)") == ["(ok recover)\n"]
     assert run(t, w, "(say hello_from_trainer)") == ["(ok say)"]
