@@ -369,10 +369,12 @@ class Core:
         """At the first kick-off the visual timer starts again: its schedule counts steps from
         here, the ticks still due from before are dropped, and each player's tick counter (its
         see phase: in which cycles of the schedule its sees come, before or after the think)
-        is drawn from the see generator, re-seeded at this moment.  rcssserver takes the
-        phases from how many steps passed while the clients connected, i.e. from process
-        start-up timing; they last the whole run and move the benchmark figures by more than a
-        second, so here they vary with the seed and nothing else (docs/determinism.md).
+        is drawn from the see generator, re-seeded at this moment: the cycle of the lcm period
+        the player's init landed in, as rcssserver's counter would stand after it
+        (``see_timing.connection_counters``).  rcssserver takes the phases from how many steps
+        passed while the clients connected, i.e. from process start-up timing; they last the
+        whole run and move the benchmark figures by more than a second, so here they vary with
+        the seed and nothing else (docs/determinism.md).
         Called wherever a kick-off may just have happened; does nothing otherwise."""
         if self._timer_restarted or not self.world.kicked_off:
             return
@@ -382,7 +384,10 @@ class Core:
         rng = self.world.rng_see
         for p in self.world.players:
             if p.enabled:
-                p.see_count = rng.randrange(see_timing.see_interval(p))
+                interval = see_timing.see_interval(p)
+                counters = see_timing.connection_counters(self.schedule, interval)
+                p.see_count = (counters[rng.randrange(len(counters))] if counters
+                               else rng.randrange(interval))
 
     def event(self, ev: str) -> None:
         """One timed event of a cycle: a visual tick or the synch-see moment."""

@@ -209,6 +209,27 @@ def cycle_schedule(sp: Any) -> list[Events]:
     return segs[per:2 * per]
 
 
+def connection_counters(schedule: list[Events], interval: int) -> list[int]:
+    """For each cycle of ``schedule``: the see counter at the start of the schedule of a player
+    taken on in that cycle's think phase, with ``interval`` ticks between its sees.
+
+    A synchronous rcssserver reads client datagrams only while it waits for the (done)s, and a
+    new client's counter starts at 0, so a player's see phase is set by the cycle of the lcm
+    period its init landed in: the ticks after that think phase count towards its first see.
+    With the launcher's ``synch_offset`` 80, no player ever gets the phase whose sees are one
+    before and one after a think phase.  Empty without think phases (real-time mode: an init is
+    read at any poll)."""
+    if not any(ev == "think" for cyc in schedule for _ms, ev in cyc):
+        return []
+    out = []
+    for k, cyc in enumerate(schedule):
+        evs = [ev for _ms, ev in cyc]
+        ticks = evs[evs.index("think"):].count("tick") if "think" in evs else 0
+        ticks += sum(ev == "tick" for later in schedule[k + 1:] for _ms, ev in later)
+        out.append(ticks % interval)
+    return out
+
+
 def first_schedule(sp: Any) -> Events:
     """Events between server start and the first step."""
     return _segments(_timer_events(sp, 1))[0]

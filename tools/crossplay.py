@@ -51,6 +51,42 @@ def summary(kwy: Path) -> tuple[int, float, float]:
             1.96 * statistics.stdev(lengths) / len(lengths) ** 0.5)
 
 
+def run_args(run_dir: Path, policy: str, seed: int, port: int,
+             server_binary: str | None) -> tuple[argparse.Namespace, list[str]]:
+    """The launcher's options for a built-in-referee run, and the server's command line."""
+    args = finish(run_parser().parse_args(
+        ["--referee", "server", "--keeper-policy", policy, "--no-learn", "--seed", str(seed),
+         "--port", str(port), "--run-dir", str(run_dir)]))
+    cmd = server_argv(args, run_dir)
+    if server_binary:
+        cmd = [server_binary, *(c for c in cmd if c.startswith("server::"))]
+    return args, cmd
+
+
+def start_process(argv: list[str], run_dir: Path, name: str) -> subprocess.Popen:
+    """A child in its own process group, output to RUN_DIR/NAME.log (and HOME there: rcssserver
+    writes ~/.rcssserver)."""
+    out = open(run_dir / f"{name}.log", "wb")
+    env = dict(os.environ, HOME=str(run_dir.resolve()))
+    return subprocess.Popen(argv, stdout=out, stderr=subprocess.STDOUT, cwd=run_dir, env=env,
+                            start_new_session=True)
+
+
+def stop(procs: list[subprocess.Popen]) -> None:
+    """SIGINT each process group, SIGKILL what is still there after 5 s."""
+    for p in reversed(procs):
+        try:
+            os.killpg(p.pid, signal.SIGINT)
+        except ProcessLookupError:
+            pass
+    for p in reversed(procs):
+        try:
+            p.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("run_dir", type=Path)
@@ -61,19 +97,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--server-binary", help="another server's executable (default: ours)")
     a = ap.parse_args(argv)
     a.run_dir.mkdir(parents=True, exist_ok=True)
-    args = finish(run_parser().parse_args(
-        ["--referee", "server", "--keeper-policy", a.policy, "--no-learn", "--seed", str(a.seed),
-         "--port", str(a.port), "--run-dir", str(a.run_dir)]))
-    cmd = server_argv(args, a.run_dir)
-    if a.server_binary:
-        cmd = [a.server_binary, *(c for c in cmd if c.startswith("server::"))]
+    args, cmd = run_args(a.run_dir, a.policy, a.seed, a.port, a.server_binary)
     procs: list[subprocess.Popen] = []
 
     def start(argv: list[str], name: str) -> None:
-        out = open(a.run_dir / f"{name}.log", "wb")
-        env = dict(os.environ, HOME=str(a.run_dir.resolve()))  # rcssserver writes ~/.rcssserver
-        procs.append(subprocess.Popen(argv, stdout=out, stderr=subprocess.STDOUT,
-                                      cwd=a.run_dir, env=env, start_new_session=True))
+        procs.append(start_process(argv, a.run_dir, name))
 
     try:
         start(cmd, "server")
@@ -93,17 +121,7 @@ def main(argv: list[str] | None = None) -> int:
                 probe.counts()
         time.sleep(a.seconds)
     finally:
-        for p in reversed(procs):
-            try:
-                os.killpg(p.pid, signal.SIGINT)
-            except ProcessLookupError:
-                pass
-        for p in reversed(procs):
-            try:
-                p.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
+        stop(procs)
     n, mean, half = summary(a.run_dir / "keepaway.kwy")
     print(f"{a.run_dir}: {n} episodes, mean {mean:.2f} s (+- {half:.2f})")
     return 0
