@@ -47,13 +47,17 @@ def session(run_dir: Path, seed: int, port: int, binary: str | None, rng: random
         for i in range(5):
             s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             s.bind(("127.0.0.1", 0))
-            s.sendto(b"(init %s (version 15))\0" % (b"keepers" if i < 3 else b"takers"),
-                     ("127.0.0.1", port))
             socks.append(s)
-            deadline = time.monotonic() + 10
-            while s not in peers:
-                if time.monotonic() > deadline:
+            deadline = time.monotonic() + 20
+            resend = 0.0
+            while s not in peers:  # (the server may still be starting up)
+                now = time.monotonic()
+                if now > deadline:
                     raise RuntimeError("no init reply")
+                if now >= resend:
+                    s.sendto(b"(init %s (version 15))\0" % (b"keepers" if i < 3 else b"takers"),
+                             ("127.0.0.1", port))
+                    resend = now + 1.0
                 _answer(socks, peers, None)
             end = time.monotonic() + rng.uniform(0.2, 1.0)  # the next process starting up
             while time.monotonic() < end:
