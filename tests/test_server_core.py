@@ -128,7 +128,7 @@ def test_real_time_steps_send_bodies_and_the_ticks_sees():
     a = join(core, "keepers")
     a.outbox.clear()
     core.receive(a, b"(turn 30)\0")  # executed as it arrives
-    assert a.obj.body_next != 0.0 or a.obj.body != 0.0
+    assert a.obj.angle_body_next != 0.0 or a.obj.angle_body != 0.0
     events = core.step()
     assert _kinds(a.outbox) == ["sense_body"]
     for _ms, ev in events:
