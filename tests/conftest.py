@@ -2,10 +2,17 @@
 
 The server runs in its own process group and is killed at teardown; every socket has a
 timeout, so no test can hang on the network.
+
+No test leaves a process behind, whatever it started and however it ended: the test process
+is a child subreaper (Linux ``PR_SET_CHILD_SUBREAPER``), so every process started under it
+stays its descendant even when its parent dies or it starts a session of its own, and after
+each test (the autouse ``no_process_left`` fixture, torn down after every other fixture) any
+descendant that test left running is killed and the test fails with its command line.
 """
 
 from __future__ import annotations
 
+import itertools
 import os
 import select
 import signal
@@ -39,12 +46,100 @@ def free_udp_ports(n: int) -> list[int]:
     return ports
 
 
+def _set_child_subreaper() -> bool:
+    """Make this process the reaper of its orphaned descendants (Linux 3.4+)."""
+    try:
+        import ctypes
+        return ctypes.CDLL(None, use_errno=True).prctl(36, 1, 0, 0, 0) == 0  # PR_SET_CHILD_SUBREAPER
+    except (OSError, AttributeError):
+        return False
+
+
+SUBREAPER = _set_child_subreaper()
+
+
+def descendants(pid: int | None = None) -> dict[int, str]:
+    """Running (not zombie) descendants of ``pid`` (default: this process): pid -> command."""
+    todo, found = [os.getpid() if pid is None else pid], {}
+    while todo:
+        p = todo.pop()
+        try:
+            tasks = os.listdir(f"/proc/{p}/task")
+        except OSError:
+            continue
+        for t in tasks:
+            try:
+                kids = Path(f"/proc/{p}/task/{t}/children").read_text().split()
+            except OSError:
+                continue
+            for k in map(int, kids):
+                if k in found:
+                    continue
+                try:
+                    stat = Path(f"/proc/{k}/stat").read_text()
+                    cmd = Path(f"/proc/{k}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+                except OSError:
+                    continue
+                if stat.rsplit(") ", 1)[1][:1] != "Z":
+                    found[k] = cmd.strip()
+                todo.append(k)
+    return found
+
+
+def _marked(pid: int, mark: bytes | None) -> bool:
+    if mark is None:
+        return True
+    try:
+        return mark in Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")
+    except OSError:
+        return False
+
+
+def kill_descendants(keep=(), grace: float = 0.0, mark: bytes | None = None) -> dict[int, str]:
+    """SIGKILL every running descendant of this process not in ``keep`` (and, with ``mark``,
+    only those whose environment holds that ``NAME=VALUE``), after up to ``grace`` seconds for
+    them to end by themselves; returns those killed."""
+    def remaining() -> dict[int, str]:
+        return {k: c for k, c in descendants().items() if k not in keep and _marked(k, mark)}
+
+    deadline = time.monotonic() + grace
+    left = remaining()
+    while left and time.monotonic() < deadline:
+        time.sleep(0.05)
+        left = remaining()
+    for k in left:
+        try:
+            os.kill(k, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    for k in left:  # reap those that are (or, orphaned, became) our children
+        try:
+            os.waitpid(k, 0)
+        except ChildProcessError:
+            pass
+    return left
+
+
+@pytest.fixture(autouse=True)
+def no_process_left():
+    """Fail (after killing them) if the test left any process running."""
+    before = set(descendants())
+    yield
+    left = kill_descendants(keep=before, grace=5.0)
+    assert not left, f"the test left {len(left)} process(es) running (killed now): " + "; ".join(
+        f"{k}: {c[:160]}" for k, c in left.items())
+
+
 def run_in_group(cmd: list[str], timeout: float, cwd: Path = ROOT) -> tuple[int, str]:
     """Run ``cmd`` in a process group of its own: (exit code, stdout and stderr).  Past
-    ``timeout`` it gets SIGTERM (so that it can stop what it started) and 15 s to end; the
-    group is killed in any case, so nothing it started outlives the test."""
+    ``timeout`` it gets SIGTERM (so that it can stop what it started) and 15 s to end; then
+    the group, and every process it started in a session of its own, is killed, so nothing
+    it started outlives the call.  Its processes are told apart from those of other calls
+    (other threads) by a mark in their inherited environment."""
+    token = f"{os.getpid()}-{next(_RUNS)}"
+    env = dict(os.environ, KEEPAWAY_TEST_RUN=token)
     p = subprocess.Popen(cmd, cwd=cwd, start_new_session=True, stdout=subprocess.PIPE,
-                         stderr=subprocess.STDOUT, text=True)
+                         stderr=subprocess.STDOUT, text=True, env=env)
     try:
         try:
             out, _ = p.communicate(timeout=timeout)
@@ -57,7 +152,27 @@ def run_in_group(cmd: list[str], timeout: float, cwd: Path = ROOT) -> tuple[int,
             os.killpg(p.pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
+        kill_descendants(mark=f"KEEPAWAY_TEST_RUN={token}".encode())
     return p.returncode, out
+
+
+_RUNS = itertools.count()
+
+
+def read_until(stream, text: str, timeout: float) -> str:
+    """Lines of a child's text pipe up to the first that holds ``text``: an event to wait for
+    (its lines, for the caller to keep); AssertionError at the deadline or at end of file."""
+    got: list[str] = []
+    deadline = time.monotonic() + timeout
+    while True:
+        left = deadline - time.monotonic()
+        assert left > 0, f"no {text!r} within {timeout} s: {''.join(got)[-2000:]}"
+        if select.select([stream], [], [], left)[0]:
+            line = stream.readline()
+            assert line, f"end of output before {text!r}: {''.join(got)[-2000:]}"
+            got.append(line)
+            if text in line:
+                return "".join(got)
 
 
 class ServerProcess:

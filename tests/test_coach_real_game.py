@@ -21,7 +21,8 @@ from pathlib import Path
 
 import pytest
 
-from coach.rules import TURNOVER_TIME, EpisodeJudge, KwyReader, Region
+from coach.rules import EpisodeJudge, KwyReader, Region, keepaway_rules
+from protocol.params import ServerParam
 
 DATA = Path(__file__).resolve().parent / "data"
 PROFILES = {
@@ -52,9 +53,12 @@ def _shows(capture: str) -> dict[int, tuple]:
 
 
 def _judge(profile: str) -> EpisodeJudge:
+    """The judge as the referees build it for the profile, checked against its literals."""
     turnover, radius, _ = PROFILES[profile]
-    assert TURNOVER_TIME == turnover, "the referee's turnover count is not this profile's"
-    return EpisodeJudge(REGION, radius)
+    rules = keepaway_rules(profile)
+    assert rules.turnover_time == turnover, "the referee's turnover count is not this profile's"
+    assert rules.possession_radius(ServerParam()) == pytest.approx(radius, abs=1e-12)
+    return EpisodeJudge(REGION, rules.possession_radius(ServerParam()), rules.turnover_time)
 
 
 @pytest.mark.parametrize("profile", PROFILES)

@@ -17,6 +17,8 @@ import pytest
 
 from launch.kwy import read_kwy
 from launch.ports import free_base_port
+from player.learning.weights import WeightsError, read_config
+from tests.conftest import read_until
 from tests.soak import alive
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -27,6 +29,14 @@ def _children(run: Path) -> dict[str, int]:
         return json.loads((run / "pids.json").read_text())["children"]
     except (OSError, ValueError):
         return {}
+
+
+def _saved_episodes(run: Path, unum: int) -> int:
+    """Episodes learnt, as recorded in a keeper's weights file (0 before its first save)."""
+    try:
+        return int(read_config(str(run / "weights" / f"keeper-{unum}.w"))["episodes"])
+    except (WeightsError, OSError, KeyError):
+        return 0
 
 
 def _wait(pred, timeout: float) -> bool:
@@ -63,8 +73,11 @@ def test_bounded_3v2_with_a_killed_keeper(tmp_path):
         assert _wait(lambda: len(_children(run)) == 7, 60), p.stderr.read() if p.poll() is not None else ""
         seen.update(_children(run).values())
         assert _wait(lambda: read_kwy(run / "keepaway.kwy").episodes >= 5, 60)
+        assert _wait(lambda: _saved_episodes(run, 2) > 0, 60)
         victim = _children(run)["keeper-2"]
         os.kill(victim, signal.SIGKILL)
+        assert _wait(lambda: not alive(victim), 10)
+        saved = _saved_episodes(run, 2)  # a killed keeper saves nothing more
         assert _wait(lambda: _children(run).get("keeper-2") not in (None, victim), 20)
         seen.update(_children(run).values())
         n_at_kill = read_kwy(run / "keepaway.kwy").episodes
@@ -79,6 +92,10 @@ def test_bounded_3v2_with_a_killed_keeper(tmp_path):
     assert (run / "curve.csv").read_text().startswith("episode,sim_hours,mean_episode_s,window")
     for i in (1, 2, 3):
         assert (run / "weights" / f"keeper-{i}.w").stat().st_size > 0
+    # the restarted keeper went on from its saved weights: its episode counter continued
+    assert f"loaded {run / 'weights' / 'keeper-2.w'} ({saved} episodes learnt)" in (
+        run / "keeper-2.log").read_text()
+    assert _saved_episodes(run, 2) > saved
     assert "episodes" in out and "cycles/s" in out
     assert not [x for x in seen if alive(x)]
 
@@ -89,11 +106,10 @@ def test_external_keeper_slot_and_sigint(tmp_path):
     p = _launch(["--external-keepers", "1"], run)
     ext = None
     try:
-        assert _wait(lambda: len(_children(run)) == 3, 60)
+        read_until(p.stdout, "waiting for 1 external keepers", 60)
         port = tomllib.loads((run / "config.toml").read_text())["run"]["port"]
         # the launcher waits for the third keeper before it starts any taker
-        time.sleep(1.0)
-        assert not any(k.startswith("taker") for k in _children(run))
+        assert set(_children(run)) == {"server", "keeper-1", "keeper-2"}
         ext = subprocess.Popen([sys.executable, str(ROOT / "examples" / "example_player.py"),
                                 "--port", str(port), "--team", "keepers"], start_new_session=True,
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)

@@ -79,3 +79,13 @@ def test_episodes_and_sim_hours_end_the_same_seeded_run_identically(tmp_path):
     for run in (a, b):
         for t in (1, 2):
             assert _left_at(run, f"taker-{t}") == end + 1
+
+    # what was learnt changes the play: the learnt weights, frozen, against untrained keepers
+    # (all-zero weights: ties broken by the same seeded draws) on the same seed
+    assert any(np.any(_weights(a / "weights" / f"keeper-{i}.w")["weights"] != 0) for i in (1, 2, 3))
+    frozen, untrained = tmp_path / "frozen", tmp_path / "untrained"
+    _launch(frozen, "--episodes", "8", "--no-learn", "--load-weights", str(a / "weights"))
+    _launch(untrained, "--episodes", "8", "--no-learn")
+    games = [read_kwy(r / "keepaway.kwy") for r in (frozen, untrained)]
+    assert [g.episodes for g in games] == [8, 8]
+    assert list(games[0].durations) != list(games[1].durations)

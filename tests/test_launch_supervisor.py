@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from launch.ports import free_base_port
+from tests.conftest import read_until
 from tests.soak import alive
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -257,15 +258,14 @@ def test_external_keeper_slot_is_waited_for(stack):
     p, run = stack("--external-keepers", "1", "--episodes", "20", port=port)
     ext = None
     try:
-        assert wait_for(lambda: (run / "pids.json").exists() and len(children(run)) == 3, 30)
-        time.sleep(0.5)
+        before = read_until(p.stdout, "waiting for 1 external keepers to connect to 127.0.0.1", 30)
         assert set(children(run)) == {"server", "keeper-1", "keeper-2"}  # takers wait
         ext = subprocess.Popen([sys.executable, str(ROOT / "examples" / "example_player.py"),
                                 "--port", str(port)], stdout=subprocess.PIPE, text=True,
                                start_new_session=True)
         out, err = p.communicate(timeout=30)
         assert p.returncode == 0, err
-        assert "waiting for 1 external keepers to connect to 127.0.0.1" in out
+        assert "external keepers connected" in before + out
         assert "joined: (init l 3 before_kick_off)" in ext.stdout.readline()
     finally:
         if ext is not None:

@@ -153,3 +153,54 @@ def test_available_action_subset():
     ag.weights[ag.coder.tiles(A)[0, 2]] = 5.0
     assert ag.start_episode(A, n_actions=3) == 2
     assert ag.start_episode(A, n_actions=2) in (0, 1)
+
+
+# ---------------------------------------------------------------- convergence on a known SMDP
+# Two decision states.  In A, HOLD (0) ends the episode after 2 cycles; PASS (1) reaches B after
+# 1 cycle.  In B, HOLD ends it after 3 cycles; PASS (when offered) after 0.  Undiscounted, as the
+# keepers' SMDP: Q*(A) = [2, 1 + 3] = [2, 4], Q*(B) = [3, 0].
+
+
+def _run_episode(agent, b_actions: int) -> None:
+    if agent.start_episode(A) == 0:
+        agent.end_episode(2.0)
+        return
+    a = agent.step(1.0, B, b_actions)
+    agent.end_episode(3.0 if a == 0 else 0.0)
+
+
+@pytest.mark.parametrize("learner", ["sarsa", "qlearning"])
+def test_converges_to_the_hand_computed_values(learner):
+    """One action in B: both learners' targets are fixed, so both reach Q* to the last bit of
+    float64 precision (the error shrinks by 1 - alpha per visit)."""
+    ag = make(learner, epsilon=0.2, alpha=0.5, seed=3)
+    for _ in range(400):
+        _run_episode(ag, b_actions=1)
+    assert ag.q_values(A).tolist() == pytest.approx([2.0, 4.0], abs=1e-9)
+    assert ag.q_values(B, 1).tolist() == pytest.approx([3.0], abs=1e-9)
+    assert ag.episodes == 400
+
+
+def test_qlearning_learns_the_greedy_values_while_exploring():
+    """Two actions in B and epsilon 0.1: Q-learning's target is max_a Q(B, a) = 3, so
+    Q(A, PASS) -> 1 + 3 = 4 exactly, whatever the exploration does."""
+    ag = make("qlearning", epsilon=0.1, alpha=0.5, seed=5)
+    for _ in range(2000):
+        _run_episode(ag, b_actions=2)
+    assert ag.q_values(A).tolist() == pytest.approx([2.0, 4.0], abs=1e-9)
+    assert ag.q_values(B).tolist() == pytest.approx([3.0, 0.0], abs=1e-9)
+
+
+def test_sarsa_learns_the_values_of_its_exploring_policy():
+    """Sarsa's target is the action it takes next: with epsilon 0.1 (half of the random picks
+    are PASS), Q(A, PASS) -> 1 + 0.95 * 3 + 0.05 * 0 = 3.85, not Q-learning's 4.  Averaged
+    over the last episodes (alpha 0.05: the estimate jitters with the draws)."""
+    ag = make("sarsa", epsilon=0.1, alpha=0.05, seed=7)
+    samples = []
+    for i in range(12000):
+        _run_episode(ag, b_actions=2)
+        if i >= 4000:
+            samples.append(float(ag.q_values(A)[1]))
+    assert float(np.mean(samples)) == pytest.approx(3.85, abs=0.03)
+    assert ag.q_values(A)[0] == pytest.approx(2.0, abs=1e-9)
+    assert ag.q_values(B).tolist() == pytest.approx([3.0, 0.0], abs=1e-9)

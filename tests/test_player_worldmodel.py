@@ -105,6 +105,8 @@ import subprocess  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
+from launch.kwy import read_kwy  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 _FS_BALL = re.compile(r"\(\(b\) (\S+) (\S+) (\S+) (\S+)\)")
 _FS_PLAYER = re.compile(r"\(\(p (l|r) (\d+) [^)]*\) (\S+) (\S+)")
@@ -132,17 +134,28 @@ def test_live_beliefs_against_fullstate(start_server, tmp_path):
         procs.append(subprocess.Popen([sys.executable, *args], cwd=ROOT, env=env, start_new_session=True,
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
 
+    def wait_for(what: str, done, timeout: float) -> None:
+        deadline = time.monotonic() + timeout
+        while not done():
+            assert server.alive() and all(p.poll() is None for p in procs), f"waiting for {what}"
+            assert time.monotonic() < deadline, f"no {what} within {timeout} s"
+            time.sleep(0.05)
+
+    def connected(team: str) -> int:
+        return sum(f"player ({team} " in x and "connected" in x for x in server.lines)
+
     try:
         spawn("-m", "player.keeper", *common, "--policy", "handcoded",
               "--trace", str(tmp_path / "k.trace"), "--record", str(tmp_path / "k.rec"))
-        time.sleep(1.5)
+        wait_for("keeper 1 on the server", lambda: connected("keepers") >= 1, 30)
         for _ in range(2):
             spawn("-m", "player.keeper", *common, "--policy", "handcoded")
-        time.sleep(1.0)
+        wait_for("3 keepers on the server", lambda: connected("keepers") >= 3, 30)
         for _ in range(2):
             spawn("-m", "player.taker", *common)
         spawn("-m", "coach", "--port", str(server.coach_port), "--log", str(tmp_path / "k.kwy"))
-        time.sleep(12)
+        # the samples below need some 400 cycles of play: wait until the episodes hold 800
+        wait_for("800 cycles of episodes", lambda: read_kwy(tmp_path / "k.kwy").cycles >= 800, 60)
     finally:
         for p in procs:
             if p.poll() is None:

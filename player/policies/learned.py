@@ -96,6 +96,7 @@ class LearnedPolicy:
                 load_weights(path, agent, meta)
             except WeightsError as e:
                 raise SystemExit(f"keeper: {e}") from None
+            print(f"keeper: loaded {path} ({agent.episodes} episodes learnt)", file=sys.stderr)
         if path and not learning and agent.coder.table.stored == 0:
             print(f"keeper: --no-learn with no usable weights in {path}: playing an "
                   f"untrained (uniformly random) policy", file=sys.stderr)
