@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	  { echo "keepaway needs Python 3.11 or newer; '$(PY)' is $$($(PY) -V 2>&1). Use make PY=python3.11 ..."; exit 1; }
 	$(PY) -m venv $(VENV)
 	$(VPY) -m pip install -q --upgrade pip
-	$(VPY) -m pip install -q -e '.[dev,plot,env]'
+	$(VPY) -m pip install -q -e '.[dev,plot,env,experiments]'
 	touch $(STAMP)
 
 install: $(STAMP)

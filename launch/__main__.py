@@ -2,7 +2,8 @@
 ``python -m launch plot RUN [RUN ...]``: learning curves of several trials and the histogram;
 ``python -m launch bench-policies [options]``: measure the benchmark keeper policies;
 ``python -m launch evaluate RUN [RUN ...]``: learned weights against them, on common seeds;
-``python -m launch watch RUN [--episode N]``: a run's game log as an animated GIF."""
+``python -m launch watch RUN [--episode N]``: a run's game log as an animated GIF;
+``python -m launch experiment NAME``: one of the paper's experiments, its trials on Ray."""
 
 from __future__ import annotations
 
@@ -21,14 +22,17 @@ def run_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m launch",
         description="Start a keepaway experiment (server, coach, keepers, takers), watch it, and "
-                    "leave a run directory. Subcommands: 'plot RUN...', 'bench-policies', 'evaluate RUN...'.")
+                    "leave a run directory. Subcommands: 'plot RUN...', 'bench-policies', 'evaluate RUN...', "
+                    "'experiment NAME|list'.")
     add_run_arguments(p)
     return p
 
 
 def cmd_run(argv: list[str]) -> int:
     from launch.run import execute
-    return execute(finish(run_parser().parse_args(argv)))
+    args = run_parser().parse_args(argv)
+    args.argv = list(argv)  # config.toml records it: the run's own command, to rerun it alone
+    return execute(finish(args))
 
 
 def cmd_bench_policies(argv: list[str]) -> int:
@@ -141,6 +145,9 @@ def main(argv: list[str] | None = None) -> int:
     if argv and argv[0] == "evaluate":
         from launch import evaluate
         return evaluate.main(argv[1:])
+    if argv and argv[0] == "experiment":
+        from launch import experiment
+        return experiment.main(argv[1:])
     return cmd_run(argv)
 
 

@@ -12,7 +12,7 @@ from launch.curve import curve
 from launch.kwy import CYCLE_SECONDS, read_kwy
 
 
-def _pyplot():
+def pyplot():
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -23,13 +23,13 @@ def _pyplot():
 
 
 def have_matplotlib() -> bool:
-    return _pyplot() is not None
+    return pyplot() is not None
 
 
 def learning_curves(run_dirs: list[Path], out: Path, bench: dict[str, dict] | None = None,
                     title: str | None = None) -> bool:
     """One line per trial against simulated hours, benchmark policies as horizontal lines."""
-    plt = _pyplot()
+    plt = pyplot()
     if plt is None:
         return False
     fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -42,27 +42,37 @@ def learning_curves(run_dirs: list[Path], out: Path, bench: dict[str, dict] | No
             xmax = max(xmax, float(hours[-1]))
     for policy, fig_ in sorted((bench or {}).items()):
         if fig_.get("episodes"):
-            ax.axhline(fig_["mean_s"], ls="--", lw=1, color="0.4")
-            ax.annotate(f"{benchmarks.LABELS.get(policy, policy)} {fig_['mean_s']:.1f} s",
-                        (0.01, fig_["mean_s"]), xycoords=("axes fraction", "data"),
-                        va="bottom", fontsize=8, color="0.3")
+            bench_line(ax, fig_["mean_s"], f"{benchmarks.LABELS.get(policy, policy)} "
+                                           f"{fig_['mean_s']:.1f} s")
+    finish_curves(plt, fig, ax, xmax, title or "Keepaway learning curves", out)
+    return True
+
+
+def bench_line(ax, y: float, text: str) -> None:
+    """A fixed policy's mean as a labelled horizontal line, as the paper draws its benchmarks."""
+    ax.axhline(y, ls="--", lw=1, color="0.4")
+    ax.annotate(text, (0.01, y), xycoords=("axes fraction", "data"), va="bottom", fontsize=7,
+                color="0.3")
+
+
+def finish_curves(plt, fig, ax, xmax: float, title: str, out: Path) -> None:
+    """The paper's axes for learning curves; save to ``out``."""
     ax.set_xlabel("Training Time (simulated hours)")
     ax.set_ylabel("Episode Duration (seconds)")
     ax.set_xlim(left=0, right=max(xmax, 1e-3) * 1.02)
-    ax.set_title(title or "Keepaway learning curves")
+    ax.set_title(title, fontsize=10)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7, loc="lower right")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
-    return True
 
 
 def histograms(series: dict[str, list[int]], out: Path, bin_s: float = 1.0,
                title: str | None = None) -> bool:
     """Episode-length histograms, one outline per policy or run (durations in cycles)."""
-    plt = _pyplot()
+    plt = pyplot()
     if plt is None:
         return False
     fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -87,7 +97,7 @@ def evaluation(result: dict, out: Path) -> bool:
     """``launch evaluate``'s figures: each policy's mean over the seeds (bar, 95 % interval)
     with its per-seed means as dots joined across policies, since the seeds are common and the
     lines show what the pairing removes."""
-    plt = _pyplot()
+    plt = pyplot()
     if plt is None:
         return False
     pols = list(result["policies"])

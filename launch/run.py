@@ -91,6 +91,8 @@ class Run:
             if not found:
                 raise ChildFailed(f"--load-weights {src}: no keeper-<i>.w files there")
         cmds = {c.name: c.argv for c in [self.server, *self.clients]}
+        if getattr(self.args, "argv", None) is not None:
+            cmds = {"launch": [sys.executable, "-m", "launch", *self.args.argv], **cmds}
         (self.dir / "config.toml").write_text(to_toml(config_dict(self.args, cmds)))
 
     # ----------------------------------------------------------------- start
