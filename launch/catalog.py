@@ -11,7 +11,9 @@ condition's or experiment's ``note`` (``experiment list`` and results.md print t
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+
+from launch.benchmarks import LABELS
 
 BENCH_HOURS = 1.5
 """Simulated hours of one benchmark trial (about 1000 episodes of 5 s); the paper ran "a few
@@ -78,7 +80,6 @@ class Experiment:
     figure: str                     # how report draws it: curves, histogram, fields, grid
     conditions: tuple[Condition, ...]
     note: str = ""
-    extra: dict = field(default_factory=dict)
 
     def condition(self, key: str) -> Condition:
         return next(c for c in self.conditions if c.key == key)
@@ -98,9 +99,7 @@ def _bench(task: tuple, policy: str, paper: Paper | None, label: str, **kw) -> C
 
 
 def _benches(task: tuple, papers: dict[str, Paper | None]) -> tuple[Condition, ...]:
-    labels = {"random": "Random", "hold": "Always Hold", "handcoded": "Hand-coded",
-              "handcoded-untuned": "Hand-coded (untuned)"}
-    return tuple(_bench(task, p, paper, labels[p]) for p, paper in papers.items())
+    return tuple(_bench(task, p, paper, LABELS[p]) for p, paper in papers.items())
 
 
 def _learn(key: str, label: str, task: tuple, trials: int, hours: float,

@@ -131,7 +131,10 @@ def list_experiments() -> str:
     for e in EXPERIMENTS.values():
         n, h = cost(e)
         lines.append(f"{e.name:18} {n:6d} {h:7.0f}  {e.title} ({e.section})")
-        lines.append(f"{'':33}conditions: {', '.join(c.key for c in e.conditions)}")
+        keys = [c.key for c in e.conditions]
+        shown = ", ".join(keys) if len(keys) <= 10 else \
+            f"{len(keys)}: {', '.join(keys[:3])}, ..., {keys[-1]}"
+        lines.append(f"{'':33}conditions: {shown}")
     return "\n".join(lines)
 
 

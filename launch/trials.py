@@ -8,25 +8,20 @@ launcher as a subprocess in a process group of its own, and stops that group if 
 
 from __future__ import annotations
 
-import errno
-import fcntl
 import os
-import random
 import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from launch.kwy import CYCLE_SECONDS, read_kwy
-from launch.ports import _outside_ephemeral, busy_ports
+from launch.ports import PortLease
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
-LOCK_DIR = Path(tempfile.gettempdir()) / "keepaway-ports"
 STOP_GRACE = 8.0
 """The launcher stops its children within 5 s of SIGTERM (docs/launch.md); then SIGKILL."""
 CLASH_TRIES = 3
@@ -49,10 +44,6 @@ class Trial:
     def command(self, port: int) -> list[str]:
         return [sys.executable, "-m", "launch", *self.argv, "--run-dir", str(self.run_dir),
                 "--port", str(port)]
-
-    @property
-    def goal_hours(self) -> float | None:
-        return self.hours
 
 
 def recorded_argv(run_dir: Path) -> list[str] | None:
@@ -90,49 +81,6 @@ def clear(run_dir: Path) -> None:
     """An incomplete trial starts again from nothing (same seed, same command)."""
     if run_dir.exists():
         shutil.rmtree(run_dir)
-
-
-# ------------------------------------------------------------------------------ ports
-class PortLease:
-    """A base port P (P, P+1, P+2 free) that no other trial on this host holds.
-
-    Host-wide: blocks of three ports outside the kernel's ephemeral range, one lock file each
-    under the system's temporary directory, held (flock) for the whole trial.  A lock dies with
-    its process, so a killed trial never keeps its block."""
-
-    def __init__(self, host: str = "127.0.0.1", avoid: set[int] | None = None) -> None:
-        self.host = host
-        self.avoid = avoid or set()
-        self.port: int | None = None
-        self._fd: int | None = None
-
-    def __enter__(self) -> "PortLease":
-        LOCK_DIR.mkdir(parents=True, exist_ok=True)
-        start, stop = _outside_ephemeral()
-        blocks = list(range(start, stop - 3, 3))
-        random.shuffle(blocks)
-        for p in blocks:
-            if p in self.avoid:
-                continue
-            fd = os.open(LOCK_DIR / f"{p}.lock", os.O_CREAT | os.O_RDWR, 0o666)
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except OSError as e:
-                os.close(fd)
-                if e.errno in (errno.EAGAIN, errno.EACCES):
-                    continue
-                raise
-            if busy_ports(self.host, [p, p + 1, p + 2]):
-                os.close(fd)
-                continue
-            self.port, self._fd = p, fd
-            return self
-        raise OSError("no free block of three ports")
-
-    def __exit__(self, *exc) -> None:
-        if self._fd is not None:
-            os.close(self._fd)
-            self._fd = None
 
 
 # ------------------------------------------------------------------------------ running

@@ -25,7 +25,7 @@ import ray
 from launch import experiment
 from launch.__main__ import run_parser
 from launch.kwy import read_kwy
-from launch.trials import LOCK_DIR, PortLease
+from launch.ports import LOCK_DIR, PortLease
 from tests.conftest import ROOT
 
 EPISODES = 20
@@ -193,3 +193,20 @@ def test_port_leases_never_share_a_block():
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)  # released with the lease
     finally:
         os.close(fd)
+
+
+def test_every_experiment_gives_the_launcher_valid_trials(tmp_path):
+    from launch.catalog import EXPERIMENTS
+    from launch.options import finish
+    for name, exp in EXPERIMENTS.items():
+        a = experiment.parser().parse_args([name])
+        trials = experiment.trials_of(exp, a, tmp_path / name)
+        assert len(trials) == experiment.cost(exp)[0]
+        for t in trials:
+            args = finish(run_parser().parse_args(t.command(6000)[3:]))
+            assert args.sim_hours == exp.condition(t.condition).hours and args.seed
+        assert len({t.run_dir for t in trials}) == len(trials)
+    fig17 = experiment.trials_of(EXPERIMENTS["fig17"], experiment.parser().parse_args(
+        ["fig17", "--only", "learn-1", "--trials", "1"]), tmp_path)
+    assert [t.name for t in fig17] == ["learn-3/trial-1", "learn-1/trial-1"]
+    assert fig17[1].needs == "learn-3/trial-1" and "--freeze-keepers" in fig17[1].argv
