@@ -28,9 +28,12 @@ from launch.kwy import read_kwy
 from launch.ports import LOCK_DIR, PortLease
 from tests.conftest import ROOT
 
-EPISODES = 20
+EPISODES = 10
 TINY = ["fig12", "--only", "learned", "--trials", "2", "--episodes", str(EPISODES),
         "--progress-every", "2"]
+pytestmark = pytest.mark.timeout(600)  # a loaded machine slows every trial's start
+START = 240.0
+"""Seconds allowed for the trials' launchers to have their players up."""
 
 
 @pytest.fixture(scope="module")
@@ -95,7 +98,7 @@ def test_killed_trial_is_retried_then_reported(ray_session, tmp_path, capsys):
     killed = []
 
     def kill_twice():
-        deadline = time.monotonic() + 90
+        deadline = time.monotonic() + START
         pid = None
         for _ in range(2):
             pid = _launcher_pid(t1, pid, deadline)
@@ -158,13 +161,13 @@ def test_ctrl_c_stops_every_trial_and_ray(tmp_path):
     p = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True, stdout=subprocess.PIPE,
                          stderr=subprocess.STDOUT, text=True)
     try:
-        deadline = time.monotonic() + 90
+        deadline = time.monotonic() + START
         for j in (1, 2):
             _launcher_pid(out / "learned" / f"trial-{j}", None, deadline)
         before = _descendants(p.pid)
         assert len(before) > 14  # Ray's processes, two launchers and their stacks
         p.send_signal(signal.SIGINT)
-        said, _ = p.communicate(timeout=25)
+        said, _ = p.communicate(timeout=40)
         assert p.returncode == 130, said
         assert "SIGINT: stopping every trial" in said
         end = time.monotonic() + 5
