@@ -303,9 +303,12 @@ class Scheduler:
             if refs:
                 self.ray.wait(refs, num_returns=len(refs), timeout=tr.STOP_GRACE + 3)
         except Exception:  # Ray itself is going: the launchers get their parent's death signal
+            if self.a.address:
+                return
             tr.wait_recorded([t.run_dir for t in self.refs.values()], tr.STOP_GRACE + 3)
-        for t in self.refs.values():
-            tr.kill_recorded(t.run_dir)
+        if not self.a.address:  # pids.json names processes of this host only with a local Ray
+            for t in self.refs.values():
+                tr.kill_recorded(t.run_dir)
 
 
 def main(argv: list[str]) -> int:
