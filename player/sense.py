@@ -1,28 +1,23 @@
-"""Fast readers for the per-cycle server messages (see, sense_body): only what the player uses.
+"""Readers for the per-cycle server messages (see, sense_body): only what the player uses.
 
-These two arrive every cycle, so each is read with one regular-expression scan instead of a
-general S-expression parse, and only the fields the world model reads are converted: the flags
-(name, distance, direction), the ball and the players from a see; time, speed, head angle, kick
-count, effort and the ball collision from a sense_body.  Lines and the other counters are not
-read.  Everything else goes through protocol.sexp.
+These two arrive every cycle, so each takes protocol's fast path and converts only the fields
+the world model reads: the flags (position, distance, direction), the ball and the players
+from a see (``protocol.see.parse_see``, signs of zero kept); time, speed, head angle, kick
+count, effort and the ball collision from a sense_body (``protocol.sense_body``'s layouts,
+matched capturing only those).  Lines and the other counters are not read.  A message the
+protocol refuses is read leniently with the general parser (``protocol.sexp``): a malformed
+value drops its object (see) or the message (sense_body).
 """
 
 from __future__ import annotations
 
-import re
 from typing import NamedTuple
 
 from player.landmarks import FLAGS
-
-_FLAG = re.compile(r"\(\(((?:f|g|flag|goal) [^()]*)\) ([^ ()]+) ([^ ()]+)")
-"""A named flag or goal with at least two values: name, distance, direction."""
-_MOBILE = re.compile(r"\(\(([pPbB][^()]*)\) ([^ ()]+) ([^ ()]+)([^()]*)\)")
-"""A player or the ball with at least two values: name, distance, direction, the rest."""
-_ITEM = re.compile(r"\((\w+) ([^()]*)\)")
-_TIME = re.compile(r"\((?:see|sense_body) (-?\d+)")
-_SB = re.compile(r"\(sense_body (-?\d+) \(view_mode [^()]*\) \(stamina [^ ()]+ ([^ ()]+)[^()]*\) "
-                 r"\(speed ([^ ()]+) ([^ ()]+)\) \(head_angle ([^ ()]+)\) \(kick (\d+)\)")
-"""The v7+ layout of a sense_body's head, the part the player reads."""
+from protocol.see import SeenObject
+from protocol.see import parse_see as _see
+from protocol.sense_body import SenseBodyMatcher
+from protocol.sexp import ProtocolError, Quoted, fmt_num, parse, parse1
 
 
 class SeenPlayer(NamedTuple):
@@ -43,67 +38,90 @@ class See(NamedTuple):
     players: list          # SeenPlayer
 
 
-def _nums(s: str) -> list[float]:
-    try:
-        return [float(tok) for tok in s.split()]
-    except ValueError:
-        pass
-    out = []
-    for tok in s.split():
-        try:
-            out.append(float(tok))
-        except ValueError:  # trailing t / k marks
-            pass
-    return out
-
-
-def _flag(item: tuple[str, str, str]) -> tuple | None:
-    pos = FLAGS.get(item[0])
-    try:
-        return None if pos is None else (pos, float(item[1]), float(item[2]))
-    except ValueError:
-        return None
+_FLAG_KEYS = {name.replace(" ", ","): pos for name, pos in FLAGS.items()}
+"""Flag and goal positions by the key of a seen object (``"f,c,t"``, ``"flag,c,t"``)."""
 
 
 def parse_see(msg: str) -> See | None:
     """Read a ``(see ...)`` message (short v6+ names; long v1-v5 names for flags, ball, players).
 
-    Objects with fewer than two values (low view quality) say too little and are skipped.
+    Objects with fewer than two values (low view quality) say too little and are skipped, and
+    so is an object with a malformed value.
     """
-    m = _TIME.match(msg)
-    if m is None:
-        return None
-    start = m.end()
-    known = FLAGS.get
+    data = msg.encode("latin-1")
     try:
-        flags = [(pos, float(d), float(a)) for name, d, a in _FLAG.findall(msg, start)
-                 if (pos := known(name)) is not None]
-    except ValueError:  # a malformed value: drop that flag only
-        flags = [f for f in map(_flag, _FLAG.findall(msg, start)) if f is not None]
+        s = _see(data, signed_zero=True)
+        time, objects = s.time, s.objects
+    except ProtocolError:
+        read = _read_objects(data)
+        if read is None:
+            return None
+        time, objects = read
+    flags: list = []
     players: list = []
     ball = None
-    for name, a, b, rest in _MOBILE.findall(msg, start):
-        c = name[0]
+    flag_at = _FLAG_KEYS.get
+    for o in objects:
+        if o.v1 is None:
+            continue
+        c = o.key[0]
         try:
-            if c == "p":
-                parts = name.split()
-                team = parts[1].strip('"') if len(parts) > 1 else None
-                unum = int(parts[2]) if len(parts) > 2 and parts[2].isdigit() else 0
-                v = _nums(rest) if unum else ()
+            if c == "f" or c == "g":
+                pos = flag_at(o.key)
+                if pos is not None:
+                    flags.append((pos, float(o.v0), float(o.v1)))
+            elif c == "p":
+                unum = o.unum
+                v = _numbers(o) if unum else ()
                 full = len(v) >= 2
-                players.append(SeenPlayer(team, unum, float(a), float(b), v[0] if full else None,
-                                          v[1] if full else None, v[2] if len(v) >= 3 else None,
-                                          False))
+                players.append(SeenPlayer(o.team, unum, float(o.v0), float(o.v1),
+                                          v[0] if full else None, v[1] if full else None,
+                                          v[2] if len(v) >= 3 else None, False))
             elif c == "P":
-                players.append(SeenPlayer(None, 0, float(a), float(b), None, None, None, True))
-            else:
-                v = _nums(rest)
+                players.append(SeenPlayer(None, 0, float(o.v0), float(o.v1), None, None, None,
+                                          True))
+            elif c == "b" or c == "B":
+                v = _numbers(o)
                 full = len(v) >= 2
-                ball = (float(a), float(b), v[0] if full else None, v[1] if full else None,
-                        c == "B" or name == "Ball")
+                ball = (float(o.v0), float(o.v1), v[0] if full else None,
+                        v[1] if full else None, c == "B")
         except ValueError:  # a malformed value: the object is dropped
             continue
-    return See(int(m.group(1)), flags, ball, players)
+    return See(time, flags, ball, players)
+
+
+def _numbers(o: SeenObject) -> list[float]:
+    """The numbers after distance and direction (marks and malformed values left out)."""
+    out = []
+    for x in (o.v2, o.v3, o.v4, o.v5, o.v6, o.v7):
+        if x is not None:
+            try:
+                out.append(float(x))
+            except ValueError:
+                pass
+    return out
+
+
+def _read_objects(data: bytes) -> tuple[int, list[SeenObject]] | None:
+    """A see the protocol parser refuses (a malformed value), read with the general parser:
+    its time and objects, each value kept as written."""
+    try:
+        exprs = parse(data)
+    except ProtocolError:
+        return None
+    if len(exprs) != 1:
+        return None
+    e = exprs[0]
+    if len(e) < 2 or e[0] != "see" or not isinstance(e[1], int):
+        return None
+    objects = []
+    for item in e[2:]:
+        if isinstance(item, list) and item and isinstance(item[0], list) and item[0] \
+                and not any(isinstance(x, list) for x in item[0] + item[1:]):
+            key = ",".join(f"'{a}'" if isinstance(a, Quoted) else a if isinstance(a, str)
+                           else fmt_num(a) for a in item[0])
+            objects.append(SeenObject(key, *item[1:9]))
+    return e[1], objects
 
 
 class SenseBody(NamedTuple):
@@ -116,27 +134,50 @@ class SenseBody(NamedTuple):
     ball_collision: bool  # (collision (ball)) since the previous sense_body (v12+)
 
 
+_READ = ("speed", "speed_dir", "head_angle", "kick", "effort", "collision")
+"""The sense_body fields the player reads."""
+_MATCH = SenseBodyMatcher(_READ).match
+_picked: list = [None, ()]
+"""The last layout's field names and where the fields of _READ stand in them (None: absent)."""
+
+
 def parse_sense_body(msg: str) -> SenseBody | None:
     """Read a ``(sense_body ...)`` message of any version (missing items get neutral values)."""
-    m = _SB.match(msg)
-    if m is not None:
-        try:
-            t, effort, speed, sdir, head, kick = m.groups()
-            return SenseBody(int(t), float(speed), float(sdir), float(head), int(kick),
-                             float(effort), "(collision (ball)" in msg)
-        except ValueError:
-            pass
-    m = _TIME.match(msg)
-    if m is None:
-        return None
-    items = dict(_ITEM.findall(msg, m.end()))
-    sp = items.get("speed", "0 0").split()
-    st = items.get("stamina", "8000 1").split()
+    hit = _MATCH(msg)
+    if hit is None:
+        return _read_items(msg)
+    names, texts = hit
+    if names is not _picked[0]:
+        at = {n: i for i, n in enumerate(names)}
+        _picked[:] = names, tuple(at.get(n) for n in _READ)
+    speed, sdir, head, kick, effort, coll = _picked[1]
     try:
-        return SenseBody(int(m.group(1)), float(sp[0]), float(sp[1]) if len(sp) > 1 else 0.0,
-                         float(items.get("head_angle", "0")), int(items.get("kick", "-1")),
-                         float(st[1]) if len(st) > 1 else 1.0, "(collision (ball)" in msg)
-    except (ValueError, IndexError):
+        return SenseBody(int(texts[0]), float(texts[speed]),
+                         0.0 if sdir is None else float(texts[sdir]),
+                         0.0 if head is None else float(texts[head]), int(texts[kick]),
+                         float(texts[effort]),
+                         coll is not None and texts[coll].startswith("(ball)"))
+    except ValueError:
+        return None
+
+
+def _read_items(msg: str) -> SenseBody | None:
+    """A sense_body in no version's layout, read item by item with the general parser."""
+    try:
+        e = parse1(msg)
+    except ProtocolError:
+        return None
+    if len(e) < 2 or e[0] != "sense_body" or not isinstance(e[1], int):
+        return None
+    items = {x[0]: x[1:] for x in e[2:] if isinstance(x, list) and x and isinstance(x[0], str)}
+    sp = items.get("speed", [0, 0])
+    st = items.get("stamina", [8000, 1])
+    try:
+        return SenseBody(e[1], float(sp[0]), float(sp[1]) if len(sp) > 1 else 0.0,
+                         float(items.get("head_angle", [0])[0]), int(items.get("kick", [-1])[0]),
+                         float(st[1]) if len(st) > 1 else 1.0,
+                         ["ball"] in items.get("collision", []))
+    except (ValueError, TypeError, IndexError):
         return None
 
 

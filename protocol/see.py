@@ -288,8 +288,9 @@ _DECODE_SEE = msgspec.json.Decoder(See).decode
 _DECODE_GLOBAL = msgspec.json.Decoder(SeeGlobal).decode
 
 
-def _fast(data: bytes, head: bytes, decode, tail: bytes):
-    """The JSON fast path for ``(HEAD TIME ((NAME) V...) ...)``; None when it does not apply."""
+def _fast(data: bytes, head: bytes, decode, tail: bytes, signed_zero: bool = False):
+    """The JSON fast path for ``(HEAD TIME ((NAME) V...) ...)``; None when it does not apply.
+    ``signed_zero`` reads ``-0`` values as ``-0.0`` (JSON's ``-0`` is the integer 0)."""
     end = len(data)
     if end and data[end - 1] == 0:
         end -= 1
@@ -306,6 +307,10 @@ def _fast(data: bytes, head: bytes, decode, tail: bytes):
     body = data[sp + 3:end - 2].translate(_TO_JSON).replace(b'",((', b'],["')
     if b"(" in body:
         return None  # a parenthesis inside a name, or nesting: not a see rcssserver writes
+    if signed_zero and b"-0" in body:  # twice: ",-0,-0," holds two, the first ends at the comma
+        body = body.replace(b",-0,", b",-0.0,").replace(b",-0,", b",-0.0,").replace(b",-0]", b",-0.0]")
+        if body[-3:] == b",-0":
+            body += b".0"
     body = body.replace(b",k]", b',"k"]')
     if body[-2:] == b",k":
         body = body[:-1] + b'"k"'
@@ -323,13 +328,15 @@ def _fast(data: bytes, head: bytes, decode, tail: bytes):
         return None
 
 
-def parse_see(data: bytes, exact: bool = False) -> See:
+def parse_see(data: bytes, exact: bool = False, signed_zero: bool = False) -> See:
     """Parse a see message into a :class:`See`; :class:`ProtocolError` if it is not one.
 
     ``exact`` skips the fast path, keeping the sign of ``-0`` values (the fast path reads them
-    as 0), for tools that must re-encode byte for byte.
+    as 0), for tools that must re-encode byte for byte; ``signed_zero`` keeps it on the fast
+    path too (``-0.0``), for clients whose arithmetic must see what the exact parse gives.
     """
-    return (not exact and _fast(data, b"(see ", _DECODE_SEE, b"]")) or _parse_exact(data, See, False)
+    return ((not exact and _fast(data, b"(see ", _DECODE_SEE, b"]", signed_zero))
+            or _parse_exact(data, See, False))
 
 
 def parse_see_global(data: bytes, exact: bool = False) -> SeeGlobal:

@@ -3,7 +3,9 @@
 The per-version layout is one table, :data:`ITEMS`: each row is an item template with the
 first and last version that receive it.  Formatting fills the templates; parsing matches a
 regular expression compiled from the same templates (one per distinct layout, cached), so the
-two can never disagree.
+two can never disagree.  The per-cycle paths use the same layouts without a struct: the server
+fills :func:`sense_body_format`, a player reads the fields it needs from
+:class:`SenseBodyMatcher`.
 
 Fields a version does not send stay None in :class:`SenseBody`.  ``focus_target`` is
 ``"none"`` or ``"l 3"``/``"r 5"``; ``collision`` is ``"none"`` or e.g. ``"(ball) (player)"``;
@@ -17,9 +19,10 @@ from functools import lru_cache
 
 import msgspec
 
-from protocol.sexp import ProtocolError, fmt_num
+from protocol.sexp import ProtocolError
 
-__all__ = ["SenseBody", "ITEMS", "parse_sense_body", "format_sense_body"]
+__all__ = ["SenseBody", "ITEMS", "parse_sense_body", "SenseBodyMatcher", "format_sense_body",
+           "sense_body_format"]
 
 ITEMS: tuple[tuple[int, int, str], ...] = (
     (1, 999, " (view_mode {view_quality} {view_width})"),
@@ -81,8 +84,8 @@ class SenseBody(msgspec.Struct, gc=False):
 
 
 _GROUP = {
-    "focus_target": r"(none|[lr] \d+)",
-    "collision": r"(none|\([a-z]+\)(?: \([a-z]+\))*)",
+    "focus_target": r"none|[lr] \d+",
+    "collision": r"none|\([a-z]+\)(?: \([a-z]+\))*",
 }
 _FIELD = re.compile(r"\{(\w+)\}")
 
@@ -91,31 +94,107 @@ def _templates(version: int) -> tuple[str, ...]:
     return tuple(t for lo, hi, t in ITEMS if lo <= version <= hi)
 
 
+_SPEC = {"int": "d", "float": "g", "str": "s"}
+"""The %-conversion of a field by its type: %d and %g print as rcssserver's ``ostream <<``."""
+
+
 @lru_cache(maxsize=None)
 def _layout(version: int) -> tuple[re.Pattern, str, tuple[str, ...]]:
-    """Compiled parse pattern, %-format string and field names for one version."""
-    names: list[str] = []
-    regex = [r"\(sense_body (-?\d+)"]
-    fmt = ["(sense_body %d"]
+    """Compiled parse pattern, %-format (over a mapping of field names, NUL-terminated) and
+    field names for one version."""
+    fmt = ["(sense_body %(time)d"]
     for tmpl in _templates(version):
         pos = 0
         for m in _FIELD.finditer(tmpl):
-            lit = tmpl[pos:m.start()]
-            regex.append(re.escape(lit))
-            fmt.append(lit.replace("%", "%%") + "%s")
             name = m.group(1)
-            names.append(name)
-            regex.append(_GROUP.get(name, r"([^ ()]+)"))
+            kind = SenseBody.__annotations__[name].split(" ", 1)[0]
+            fmt.append(tmpl[pos:m.start()].replace("%", "%%") + "%%(%s)%s" % (name, _SPEC[kind]))
+            pos = m.end()
+        fmt.append(tmpl[pos:].replace("%", "%%"))
+    fmt.append(")\0")
+    pattern, names = _pattern(version, None)
+    return pattern, "".join(fmt), names
+
+
+@lru_cache(maxsize=None)
+def _pattern(version: int, fields: tuple[str, ...] | None) -> tuple[re.Pattern, tuple[str, ...]]:
+    """The parse pattern of one version capturing the time and ``fields`` (None: all), and the
+    names it captures in order.  Fewer groups match faster."""
+    names: list[str] = []
+    regex = [r"\(sense_body (-?\d+)"]
+    for tmpl in _templates(version):
+        pos = 0
+        for m in _FIELD.finditer(tmpl):
+            regex.append(re.escape(tmpl[pos:m.start()]))
+            name = m.group(1)
+            group = _GROUP.get(name, r"[^ ()]+")
+            if fields is None or name in fields:
+                names.append(name)
+                regex.append("(%s)" % group)
+            else:
+                regex.append("(?:%s)" % group)
             pos = m.end()
         regex.append(re.escape(tmpl[pos:]))
-        fmt.append(tmpl[pos:])
     regex.append(r"\)\x00?\Z")
-    fmt.append(")")
-    return re.compile("".join(regex)), "".join(fmt), ("time", *names)
+    return re.compile("".join(regex)), ("time", *names)
 
 
-_LAYOUT_VERSIONS = (19, 18, 14, 13, 12, 8, 7, 6, 5, 1)
-"""One version per distinct layout, newest first (for detection)."""
+def sense_body_format(version: int, tail_from: str | None = None
+                      ) -> tuple[tuple[str, tuple[str, ...]], ...]:
+    """The layout of a ``version`` client's sense_body as positional %-formats (``%d``, ``%g``,
+    ``%s`` by the field's type) with the :class:`SenseBody` field names they take, the last one
+    with the NUL: ``((format, names),)``, or with ``tail_from`` two parts, the second starting
+    at that field.  The server fills these every cycle without building a struct, and keeps a
+    tail whose values rarely change."""
+    return _positional(version, tail_from)
+
+
+@lru_cache(maxsize=None)
+def _positional(version: int, tail_from: str | None) -> tuple[tuple[str, tuple[str, ...]], ...]:
+    _pattern, fmt, names = _layout(version)
+    parts = [fmt]
+    if tail_from is not None:
+        cut = fmt.rindex(" (", 0, fmt.index("%%(%s)" % tail_from))  # where its item opens
+        parts = [fmt[:cut], fmt[cut:]]
+    return tuple((_NAMED.sub("%", part), tuple(_NAMED.findall(part))) for part in parts)
+
+
+_NAMED = re.compile(r"%\((\w+)\)")
+
+
+_LAYOUT_VERSIONS = (18, 14, 13, 12, 8, 7, 6, 5, 1)
+"""One version per distinct layout, newest first (for detection; v19's is v18's)."""
+
+
+class SenseBodyMatcher:
+    """Matches sense_bodies of any layout, capturing the time and ``fields`` (None: all; a
+    field a layout lacks is left out): the fast path of readers that convert only some fields.
+    The layout found last is tried first, as a client's sense_bodies all share one."""
+
+    __slots__ = ("fields", "_last")
+
+    def __init__(self, fields: tuple[str, ...] | None = None) -> None:
+        self.fields = fields
+        self._last = _pattern(_LAYOUT_VERSIONS[0], fields)
+
+    def match(self, text: str) -> tuple[tuple[str, ...], tuple[str, ...]] | None:
+        """(names, texts) of the captured fields, the same ``names`` object for each layout;
+        None if ``text`` is no version's sense_body."""
+        pattern, names = self._last
+        m = pattern.match(text)
+        if m is None:
+            for v in _LAYOUT_VERSIONS:
+                pattern, names = _pattern(v, self.fields)
+                m = pattern.match(text)
+                if m is not None:
+                    self._last = pattern, names
+                    break
+            else:
+                return None
+        return names, m.groups()
+
+
+_ANY = SenseBodyMatcher()
 
 
 def parse_sense_body(data: bytes, version: int | None = None) -> SenseBody:
@@ -125,15 +204,16 @@ def parse_sense_body(data: bytes, version: int | None = None) -> SenseBody:
         text = data.decode("ascii")
     except UnicodeDecodeError:
         raise ProtocolError("non-ASCII sense_body", 0) from None
-    for v in (version,) if version is not None else _LAYOUT_VERSIONS:
-        pattern, _fmt, names = _layout(v)
-        m = pattern.match(text)
-        if m is not None:
-            break
+    if version is None:
+        hit = _ANY.match(text)
     else:
+        pattern, names = _pattern(version, None)
+        m = pattern.match(text)
+        hit = None if m is None else (names, m.groups())
+    if hit is None:
         raise ProtocolError(f"not a {'v%d ' % version if version else ''}sense_body", 0)
     try:  # msgspec converts the number texts to the field types in C
-        return msgspec.convert(dict(zip(names, m.groups())), SenseBody, strict=False)
+        return msgspec.convert(dict(zip(*hit)), SenseBody, strict=False)
     except msgspec.ValidationError as e:
         raise ProtocolError(f"bad sense_body value: {e}", 0) from None
 
@@ -141,10 +221,9 @@ def parse_sense_body(data: bytes, version: int | None = None) -> SenseBody:
 def format_sense_body(sb: SenseBody, version: int = 19, nul: bool = True) -> bytes:
     """Encode ``sb`` as rcssserver sends it to a client of ``version``."""
     _pattern, fmt, names = _layout(version)
-    values = [sb.time]
-    for name in names[1:]:
-        v = getattr(sb, name)
-        if v is None:
+    values = msgspec.structs.asdict(sb)
+    for name in names:
+        if values[name] is None:
             raise ValueError(f"v{version} sense_body needs {name}")
-        values.append(v if v.__class__ is str else fmt_num(v))
-    return (fmt % tuple(values)).encode("ascii") + (b"\0" if nul else b"")
+    data = (fmt % values).encode("ascii")
+    return data if nul else data[:-1]

@@ -36,6 +36,7 @@ import math
 from typing import Any
 
 from protocol.landmarks import FLAGS, LINES, PITCH_LENGTH, PITCH_WIDTH
+from protocol.see import ball_name, close_name, landmark_name, player_name
 from server.see_math import (
     DEG2RAD, EPS, INT_TEXT, PI, RAD2DEG, TWO_PI, SelfFocusDist, itext, noisy_dist,
     normalize_angle, quantize,
@@ -59,33 +60,32 @@ _POINT_MIN_NOISE = 2.5 * DEG2RAD * 0.5
 
 
 class _Names:
-    """Object names for one naming generation (v6+ short, v1-v5 long)."""
+    """Object names for one naming generation (v6+ short, v1-v5 long), as ``protocol.see``
+    names them, in parentheses."""
 
     __slots__ = ("flags", "flag_close", "ball", "ball_close", "player_close", "lines",
-                 "too_far", "far_fmt", "full_fmt", "goalie", "flags_new", "flags_old",
-                 "full_names")
+                 "too_far", "far_fmt", "version", "flags_new", "flags_old", "full_names")
 
     def __init__(self, short: bool) -> None:
-        if short:
-            self.flags = tuple(f"({f.name})" for f in FLAGS)
-            self.flag_close = tuple("(G)" if f.name[0] == "g" else "(F)" for f in FLAGS)
-            self.ball, self.ball_close, self.player_close = "(b)", "(B)", "(P)"
-            self.lines = tuple(f"({ln.name})" for ln in LINES)
-            self.too_far, self.far_fmt, self.full_fmt = "(p)", '(p "%s")', '(p "%s" %d%s)'
-            self.goalie = " goalie"
-        else:
-            self.flags = tuple(f"({f.long_name})" for f in FLAGS)
-            self.flag_close = tuple("(Goal)" if f.name[0] == "g" else "(Flag)" for f in FLAGS)
-            self.ball, self.ball_close, self.player_close = "(ball)", "(Ball)", "(Player)"
-            self.lines = tuple(f"({ln.long_name})" for ln in LINES)
-            self.too_far, self.far_fmt = "(player)", "(player %s)"
-            self.full_fmt = "(player %s %d%s)"
-            self.goalie = ""
+        self.version = v = 6 if short else 5
+        self.flags = tuple(f"({landmark_name(f, v)})" for f in FLAGS)
+        self.flag_close = tuple(f"({close_name(f.name[0].upper(), v)})" for f in FLAGS)
+        self.ball = f"({ball_name(v)})"
+        self.ball_close = f"({close_name('B', v)})"
+        self.player_close = f"({close_name('P', v)})"
+        self.lines = tuple(f"({landmark_name(ln, v)})" for ln in LINES)
+        self.too_far = f"({player_name(v)})"
+        self.far_fmt = f"({player_name(v, '%s')})"
+        """A player seen with his team only (team names hold no ``%``: rcssserver's init)."""
         table = [(f.x, f.y, n, c, f.version) for f, n, c in zip(FLAGS, self.flags, self.flag_close)]
         self.flags_new = tuple(t[:4] for t in table)
         self.flags_old = tuple(t[:4] for t in table if t[4] < 4)
         self.full_names: dict[tuple[str, int, bool], str] = {}
         """(team as shown, unum, goalie) -> the player's full name, memoised."""
+
+    def full(self, team: str, unum: int, goalie: bool) -> str:
+        """A player seen with his team and number."""
+        return f"({player_name(self.version, team, unum, goalie)})"
 
 
 _SHORT = _Names(True)
@@ -486,8 +486,7 @@ def _players(o: _Observer, world: Any, me: Any, out: list[str], rng: Any) -> Non
         if name is None:
             if len(full_names) >= _TEXT_CACHE_MAX:
                 full_names.clear()
-            name = full_names[key] = names.full_fmt % (team, q.unum,
-                                                       names.goalie if q.goalie else "")
+            name = full_names[key] = names.full(team, q.unum, q.goalie)
         if not high:
             out.append(" (%s %s)" % (name, dtext))
             continue

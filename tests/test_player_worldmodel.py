@@ -257,7 +257,7 @@ def test_fast_sense_body_reader_agrees_with_the_protocol_parser():
 def test_fast_readers_drop_malformed_values():
     """A malformed value drops its object (see) or the message (sense_body); nothing raises."""
     s = parse_see('(see 3 ((f c) x 2) ((f zz) 1 2) ((f l t) 3 4) ((b) 1 y) ((p "a" 2) 1 2 q 4) '
-                  '((p) - -) ((l r) 1 2) ((F) 1 2) ((P) 1)')
+                  '((p) - -) ((l r) 1 2) ((F) 1 2) ((P) 1))')
     assert s.time == 3 and s.ball is None
     assert s.flags == [(FLAGS["f l t"], 3.0, 4.0)]
     assert [(p.team, p.unum, p.dist, p.dir, p.dist_chg) for p in s.players] == [("a", 2, 1.0, 2.0, None)]
