@@ -225,9 +225,10 @@ class _Observer:
         # body or head outside [-pi, pi]: the directions need _rel_dir's fmod branches
         self.wrap = not (-PI <= body <= PI and -PI <= head <= PI)
         # the noise-free distance texts by quantised log distance, when the focus is the self
+        # (keyed by ln(d) / q: none without quantisation, q = 0)
         exact = self.self_focus and not self.gauss
-        self.land_cache = self.land_memo.cache if exact else None
-        self.obj_cache = self.obj_memo.cache if exact else None
+        self.land_cache = self.land_memo.cache if exact and self.land_q >= EPS else None
+        self.obj_cache = self.obj_memo.cache if exact and self.obj_q >= EPS else None
 
     def deg(self, rad: float) -> int:
         return round(rad * RAD2DEG) if self.rnd else int(rad * RAD2DEG)

@@ -81,6 +81,9 @@ class SelfFocusDist:
         self.cache: dict[int, tuple[float, str]] = {}
 
     def get(self, d: float) -> tuple[float, str]:
+        if self.q < EPS:  # no quantisation (quantize_step 0: the paper's noise-free vision)
+            v = quantize(_exp(_log(d + EPS)), 0.1)
+            return v, "%g" % v
         k = round(_log(d + EPS) / self.q)
         hit = self.cache.get(k)
         if hit is None:

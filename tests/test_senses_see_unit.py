@@ -7,6 +7,7 @@ import random
 
 import pytest
 
+from protocol.landmarks import FLAGS
 from protocol.params import PlayerParam, PlayerType, ServerParam
 from server.see import see_message
 from server.see_math import noisy_dist, quantize, rint
@@ -16,9 +17,12 @@ from server.world import World
 from tests.see_compare import DROP, KEEP, split_objects
 
 
-def world(version: float = 15.0):
-    """Observer l1 at (-30, 20) facing +x (towards the lower-left quarter: few flags in view)."""
+def world(version: float = 15.0, quantize: float | None = None):
+    """Observer l1 at (-30, 20) facing +x (towards the lower-left quarter: few flags in view);
+    ``quantize``: both quantize steps, when given."""
     sp = ServerParam()
+    if quantize is not None:
+        sp.quantize_step = sp.quantize_step_l = quantize
     w = World(sp, PlayerParam(), [PlayerType.default(sp)], seed=3)
     w.team_l, w.team_r = "A", "B"
     me = w.player("l", 1)
@@ -411,3 +415,23 @@ def test_see_caches_stay_bounded(monkeypatch):
         assert len(see_mod._SHARED) <= 200
         assert len(see_mod._DIST_CHG_TEXT) <= 300 and len(see_mod._DIR_CHG_TEXT) <= 300
     assert emptied >= 2 and see_mod._DIST_CHG_TEXT
+
+
+
+def test_quantize_step_zero_sees_exact_distances():
+    """server::quantize_step=0 and quantize_step_l=0 (the paper's section 5.1 noise-free
+    vision): distances unquantised, only rounded to 0.1 m as printed."""
+    w, me = world()
+    place_ball(w, me, 13.37, 10.0)
+    assert objs(w, me, kind="((b)")[0].startswith("((b) 13.5 ")  # ln-quantised by 0.1
+    w, me = world(quantize=0.0)
+    place_ball(w, me, 13.37, 10.0)
+    assert objs(w, me, kind="((b)")[0].startswith("((b) 13.4 ")
+    where = {f.name: (f.x, f.y) for f in FLAGS}
+    flags = objs(w, me, kind="((f")
+    assert flags
+    for f in flags:
+        name, rest = f[2:].split(")", 1)
+        fx, fy = where[name]
+        assert float(rest.split()[0]) == pytest.approx(math.hypot(fx - me.x, fy - me.y),
+                                                       abs=0.051)
