@@ -34,6 +34,15 @@ def _warnings(server, text: str) -> list[str]:
     return [ln for ln in list(server.lines) if text in ln]
 
 
+def _warned(server, text: str, timeout: float = 5.0) -> list[str]:
+    """The server's lines containing ``text`` once there is one (its stderr is read by a
+    thread, which may lag behind the datagram the server sent after the line)."""
+    deadline = time.monotonic() + timeout
+    while not _warnings(server, text) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    return _warnings(server, text)
+
+
 # ------------------------------------------------------------------ binding
 
 
@@ -90,7 +99,7 @@ def test_per_address_limit_refuses_the_next_client(start_server, client_factory)
     # rcssserver's own answers still come first for what it would refuse anyway
     p3.send_init("(init A! (version 15))")
     assert p3.recv()[0] == "(error illegal_teamname_or_too_long_teamname)"
-    assert len(_warnings(s, "refusing new clients from 127.0.0.1")) == 1  # once per episode
+    assert len(_warned(s, "refusing new clients from 127.0.0.1")) == 1  # once per episode
     # a client leaves: its place is free again
     p1.send("(bye)")
     deadline = time.monotonic() + 5
@@ -206,7 +215,7 @@ def test_strangers_get_the_per_second_floor(start_server, client_factory):
         pass
     elapsed = time.monotonic() - t0
     assert 50 <= answers <= 50 * (elapsed + 1)
-    assert len(_warnings(s, "unregistered datagrams from 127.0.0.1")) == 1
+    assert len(_warned(s, "unregistered datagrams from 127.0.0.1")) == 1
     # a real client from the same address still gets in once the second is over
     time.sleep(1.1)
     p = client_factory(s.port)
