@@ -8,7 +8,8 @@ tackles; the header of each file gives the server command and the script).  We a
 inputs in the same order (player datagrams through ``server.commands.execute``, the trainer's
 through ``server.trainer.Trainer``), step whenever the captured server stepped (the first
 sensor message after a think phase) and build our own message for every captured
-``sense_body``, ``see_global``, ``fullstate`` and ``see`` and every trainer reply: they must be
+``sense_body``, ``see_global``, ``fullstate``, ``see`` and monitor ``show`` and every trainer
+reply: they must be
 the same text (for ``see``, object by object up to the fields rcssserver leaves out at random,
 tests.see_compare).
 """
@@ -28,6 +29,7 @@ from protocol.params import PlayerParam, apply_overrides, generate_player_types
 from server import commands, physics, roster
 from server.body import sense_body_message
 from server.fullstate import fullstate_message
+from server.monitor import Monitor
 from server.see import see_message
 from server.trainer import Trainer, see_global_message
 from server.world import World
@@ -38,7 +40,7 @@ DATA = Path(__file__).parent / "data" / "rcssserver19"
 CAPTURES = [CONFORMANCE / "physics_norand_v15.txt", CONFORMANCE / "physics_norand_lowstamina_v15.txt",
             *sorted(DATA.glob("*.txt.xz"))]
 LINE = re.compile(r"^(\d+\.\d+) ([<>#]) (\d+|-) ?(\w+)?: ?(.*)$")
-KINDS = ("sense_body", "see_global", "fullstate", "see", "trainer")
+KINDS = ("sense_body", "see_global", "fullstate", "see", "trainer", "show")
 
 
 @dataclass
@@ -103,6 +105,7 @@ def replay(path: Path) -> Replay:
     thought: set[str] = set()  # the clients that had their (think) since the last step
     pending: list = []
     inits: list = []
+    monitors: dict[str, Monitor] = {}
     steps = 0  # steps made, and the step of each player's last sense_body
     body_step: dict[str, int] = {}
     trainer = Trainer(15.0)
@@ -129,6 +132,8 @@ def replay(path: Path) -> Replay:
             if who == "T":
                 if not msg.startswith(("(init", "(done", "(eye", "(ear")):
                     pending.append((None, msg))
+            elif who.startswith("M"):  # a monitor: it only watches
+                monitors[who] = Monitor(5 if "version 5" in msg else 4)
             elif msg.startswith("(init"):
                 inits.append((who, roster.parse_init(msg)))
             elif who in clients:
@@ -142,7 +147,8 @@ def replay(path: Path) -> Replay:
         if who == "T" and kind in ("ok", "error") and not msg.startswith(("(ok eye", "(ok ear")):
             theirs.append(msg.replace("\\n", "\n"))
             continue
-        stamp = int(msg.split(" ", 2)[1]) if kind in ("sense_body", "see_global", "fullstate", "see") else -1
+        stamp = (int(msg.split(" ", 2)[1])
+                 if kind in ("sense_body", "see_global", "fullstate", "see", "show") else -1)
         if stamp > world.time or (stamp == 0 and thinking and kind != "see"):
             # Commands are logged per client and may precede other clients' sensor lines of the
             # previous step: apply a think phase's commands only when its step comes.
@@ -176,6 +182,8 @@ def replay(path: Path) -> Replay:
         elif kind == "sense_body" and who in bodies:
             body_step[who] = steps
             out.compare(kind, bodies[who], msg, where)
+        elif kind == "show" and who in monitors:
+            out.compare(kind, _text(monitors[who].show(world)), msg, where)
         elif kind == "fullstate":
             out.compare(kind, _text(fullstate_message(world, clients[who])), msg, where)
         elif kind == "see" and who in clients:
@@ -224,4 +232,5 @@ def test_the_captures_cover_sees_of_moving_objects_fullstate_and_trainer() -> No
         for k, n in r.checked.items():
             total[k] += n
     assert total["see"] > 1500 and total["fullstate"] > 500 and total["trainer"] > 100, total
+    assert total["show"] > 100, total
     assert moving > 3000, moving

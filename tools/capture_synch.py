@@ -4,7 +4,8 @@
 
 The server (rcssserver 19 or ours) must already run in synchronous mode with
 ``server::coach=1``, players on ``--port`` and the trainer on ``--port + 1``.  A scenario file
-defines ``CLIENTS`` (``[(name, init)]``; the trainer is ``"T"``), ``SETUP`` (the number of
+defines ``CLIENTS`` (``[(name, init)]``; the trainer is ``"T"``, a name starting with ``M`` is a monitor on the
+player port, e.g. ``("M", "(dispinit version 5)")``, which gets a show every step and no think), ``SETUP`` (the number of
 think phases before kick-off that carry commands: S1, S2, ...), ``CYCLES`` and ``SCRIPT``
 (``[(key, client, command)]``, key ``"S<n>"`` or a cycle number N: the think phase after
 ``sense_body N``, whose commands act in the step N -> N+1; cycle 0 should carry the trainer's
@@ -88,8 +89,9 @@ def main(argv: list[str] | None = None) -> int:
             msg = data.rstrip(b"\0").decode("latin-1")
             log("<", addr[1], c.name, msg)
             c.addr = addr
-            if c is waiting_init and msg.startswith("(init"):
-                connected.append(c)
+            if c is waiting_init and (msg.startswith("(init") or c.name.startswith("M")):
+                if not c.name.startswith("M"):
+                    connected.append(c)
                 waiting_init = None
                 if c.name == "T":
                     send(c, "(eye on)")

@@ -51,12 +51,13 @@ def summary(kwy: Path) -> tuple[int, float, float]:
             1.96 * statistics.stdev(lengths) / len(lengths) ** 0.5)
 
 
-def run_args(run_dir: Path, policy: str, seed: int, port: int,
-             server_binary: str | None) -> tuple[argparse.Namespace, list[str]]:
+def run_args(run_dir: Path, policy: str, seed: int, port: int, server_binary: str | None,
+             server_args: list[str] = ()) -> tuple[argparse.Namespace, list[str]]:
     """The launcher's options for a built-in-referee run, and the server's command line."""
     args = finish(run_parser().parse_args(
         ["--referee", "server", "--keeper-policy", policy, "--no-learn", "--seed", str(seed),
-         "--port", str(port), "--run-dir", str(run_dir)]))
+         "--port", str(port), "--run-dir", str(run_dir)]
+        + [f"--server-arg={a}" for a in server_args]))
     cmd = server_argv(args, run_dir)
     if server_binary:
         cmd = [server_binary, *(c for c in cmd if c.startswith("server::"))]
@@ -95,9 +96,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--port", type=int, default=6000)
     ap.add_argument("--seconds", type=float, default=150.0)
     ap.add_argument("--server-binary", help="another server's executable (default: ours)")
+    ap.add_argument("--server-arg", action="append", default=[], metavar="NAME=VALUE",
+                    help="an extra server::NAME=VALUE for either server (repeatable)")
     a = ap.parse_args(argv)
     a.run_dir.mkdir(parents=True, exist_ok=True)
-    args, cmd = run_args(a.run_dir, a.policy, a.seed, a.port, a.server_binary)
+    args, cmd = run_args(a.run_dir, a.policy, a.seed, a.port, a.server_binary, a.server_arg)
     procs: list[subprocess.Popen] = []
 
     def start(argv: list[str], name: str) -> None:

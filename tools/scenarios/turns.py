@@ -1,11 +1,13 @@
 """Long turn and turn_neck sequences, standing and while moving (synchronous, noise off)."""
 
-CLIENTS = [("T", "(init (version 15))"), ("L1", "(init Left (version 15))"),
-           ("L2", "(init Left (version 15))"), ("R1", "(init Right (version 15))")]
+CLIENTS = [("T", "(init (version 15))"), ("M", "(dispinit version 5)"),
+           ("L1", "(init Left (version 15))"), ("L2", "(init Left (version 15))"),
+           ("R1", "(init Right (version 15))")]
 SETUP = 2
 CYCLES = 120
 HEADER = ["L1 stands and turns its neck and body every cycle; L2 dashes and turns (inertia);",
-          "R1 faces them with its neck turned, so the sees show body and head directions."]
+          "R1 faces them with its neck turned, so the sees show body and head directions;",
+          "a v5 monitor records every show."]
 
 NECK = [-90, 45, 120, -180, 30, 17.5, -33.3, 90, -7, 64, 180, -45.7, 12.25, 0.1, -0.1, 89.9,
         -89.9, 33.6, -66.6, 7, 11, -13, 29, 47.5, -95, 75, -3.3, 60, -60, 1]
@@ -38,7 +40,7 @@ for n in range(1, CYCLES + 1):
         SCRIPT.append((n, "R1", f"(turn_neck {NECK[(n * 7) % len(NECK)]})"))
     if n % 10 == 3:
         SCRIPT.append((n, "R1", f"(turn {TURN[(n * 11) % len(TURN)]})"))
-    if n == 40:
+    if n == 42:  # (not in a cycle where L2 turns: the order of the two would be a race)
         SCRIPT.append((n, "T", "(move (player Left 2) -15 5 -97.7 0.3 -0.2)"))
-    if n == 80:
+    if n == 82:
         SCRIPT.append((n, "T", "(move (player Left 2) -12 2 145.2)"))
