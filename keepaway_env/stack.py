@@ -9,7 +9,8 @@ with an environment in the loop is the game the same keepers would play with an 
 policy choosing the same actions.
 
 The run uses a long synchronous think timeout (``think_timeout``, default 60 s): the server
-waits for the deciding keeper's ``(done)`` while the agent thinks, as it waits for any keeper.
+waits for the deciding keeper's ``(done)`` while the agent thinks, as it waits for any keeper;
+the players' idle timeout is longer still, so that none takes the pause for a lost server.
 """
 
 from __future__ import annotations
@@ -36,6 +37,9 @@ from launch.run import Run
 from launch.supervisor import ChildFailed
 from player.policies.remote import Answer, Decision, LineSocket, decode_decision
 
+IDLE_MARGIN = 5.0
+"""The players' idle timeout is the think timeout plus this: while the agent thinks the server
+is silent, and a player must not take that for a restarted server (it would reset its world)."""
 TICK = 0.2
 """Seconds between checks that every process of the game is alive while waiting for a decision."""
 
@@ -130,6 +134,9 @@ class Stack:
             self._listeners[i] = lst
             child = self.run.keepers[i - 1]
             child.argv = commands.keeper_argv(remote_args, self.run.dir, i) + ["--remote", path]
+        idle = ["--idle-timeout", f"{self.config.think_timeout + IDLE_MARGIN:g}"]
+        for child in (*self.run.keepers, *self.run.takers):
+            child.argv = child.argv + idle
         self._started = True
         try:
             self.run.prepare()

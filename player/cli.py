@@ -31,6 +31,9 @@ def base_parser(prog: str, team: str, description: str) -> argparse.ArgumentPars
                          "(1-age/100, players >= 0.88, ball >= 0.90)")
     ap.add_argument("--rt-wait", type=float, default=0.03,
                     help="real-time mode: seconds after sense_body to wait for a see (default 0.03)")
+    ap.add_argument("--idle-timeout", type=float, default=5.0, metavar="SECONDS",
+                    help="a server silent this long is taken for a restarted one: send init "
+                         "again (default 5)")
     ap.add_argument("--give-up", type=float, default=120.0,
                     help="exit after this many seconds without a server (default 120)")
     ap.add_argument("--trace", default=None, metavar="FILE",

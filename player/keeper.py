@@ -33,7 +33,8 @@ def main(argv: list[str] | None = None) -> int:
     if hasattr(policy, "attach"):  # a policy that reports where the game is (policies/remote.py)
         policy.attach(agent)
     client = Client(args.host, args.port, args.team, args.version, wm, agent,
-                    rt_wait=args.rt_wait, give_up=args.give_up, trace=args.trace,
+                    rt_wait=args.rt_wait, idle_timeout=args.idle_timeout, give_up=args.give_up,
+                    trace=args.trace,
                     record=args.record)
     client.on_connect = lambda: wm.side == "r" and log(
         "keeper: connected on the right side: the keepaway referee will treat this team as "

@@ -19,7 +19,8 @@ def main(argv: list[str] | None = None) -> int:
     agent = TakerAgent(wm, args.policy, args.seed)
     agent.sk.hold_mode = args.hold
     return Client(args.host, args.port, args.team, args.version, wm, agent,
-                  rt_wait=args.rt_wait, give_up=args.give_up, trace=args.trace,
+                  rt_wait=args.rt_wait, idle_timeout=args.idle_timeout, give_up=args.give_up,
+                  trace=args.trace,
                   record=args.record).run()
 
 

@@ -80,7 +80,8 @@ def test_pettingzoo_api_test(tmp_path):
 @pytest.mark.timeout(150)
 def test_env_game_is_the_in_process_game(tmp_path):
     """Seed S, every keeper Random: the launcher's run (keeper 1's RandomPolicy in its process)
-    and the environment's (keeper 1's same draws made by the agent) log the same episodes."""
+    and the environment's (keeper 1's same draws made by the agent) log the same episodes, even
+    with the agent pausing longer than the players' default idle timeout (5 s) once."""
     seed, episodes = 77, 6
     launched = tmp_path / "launch"
     subprocess.run([sys.executable, "-m", "launch", "--keeper-policy", "random", "--seed",
@@ -93,6 +94,8 @@ def test_env_game_is_the_in_process_game(tmp_path):
     try:
         env.reset(seed=seed)
         while True:
+            if steps == 3:
+                time.sleep(6.0)  # the server waits; no player may take it for a restarted one
             _, reward, term, _, _ = env.step(draws.randrange(3))
             steps += 1
             assert reward > 0
