@@ -23,6 +23,8 @@ import random
 import signal
 import sys
 
+from protocol.coach import CoachCommand
+
 from coach.rules import DEFAULT_PROFILE, KwyWriter, Region, RunBound, keepaway_rules, rules_name
 from coach.runner import OPENING, KeepawayCoach
 from coach.session import SessionError, TrainerSession
@@ -87,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
                 for cmd in coach.on_message(data):
                     session.send(cmd)
     finally:
-        session.send("(eye off)")
+        session.send(CoachCommand("eye", "off").wire())
         log.close()
         session.close()
         if args.verbose:

@@ -12,19 +12,19 @@ from __future__ import annotations
 import random
 from typing import Callable
 
-from protocol.coach import KEEPAWAY_END
+from protocol.coach import KEEPAWAY_END, ChangeMode, CoachCommand, CoachSay, MoveBall, MovePlayer
 from protocol.params import ServerParam
 
 from coach.rules import (RESET_MESSAGE, RULES_19, EpisodeJudge, KeepawayRules, KwyWriter, Region,
                          RunBound, start_layout)
 from coach.session import Seen, parse_see_global, parse_team_names
 
-OPENING = ("(eye on)", "(ear on)")
+OPENING = (CoachCommand("eye", "on").wire(), CoachCommand("ear", "on").wire())
 """Sent once the session is open: a see_global every cycle, and the referee's messages."""
-
-
-def _num(x: float) -> str:
-    return repr(float(x))
+_PLAY_ON = ChangeMode("change_mode", "play_on").wire()
+_DONE = CoachCommand("done").wire()
+_TEAM_NAMES = CoachCommand("team_names").wire()
+_RECOVER = CoachCommand("recover").wire()
 
 
 class KeepawayCoach:
@@ -77,10 +77,10 @@ class KeepawayCoach:
                 return []
             cmds = self.on_see(seen)
             if self.needs_team_names(seen):
-                cmds.insert(0, "(team_names)")
+                cmds.insert(0, _TEAM_NAMES)
             return cmds
         if data == b"(think)":
-            return ["(done)"]
+            return [_DONE]
         if data.startswith(b"(ok team_names"):
             self.sides.update(parse_team_names(data) or {})
         elif data.startswith(b"(hear referee "):
@@ -106,13 +106,13 @@ class KeepawayCoach:
             self.start_time = seen.time
             cmds = self._reset(keepers, takers, announce=False)
             if not self.play_on:
-                cmds.append("(change_mode play_on)")
+                cmds.append(_PLAY_ON)
             return cmds
         code = self.judge.judge(seen.ball, [(x, y) for _u, x, y, _b in keepers],
                                 [(x, y) for _u, x, y, _b in takers])
         cmds: list[str] = []
         if not self.play_on:
-            cmds.append("(change_mode play_on)")
+            cmds.append(_PLAY_ON)
         if code is None:
             return cmds
         n = self.log.episode(self.start_time, seen.time, code)
@@ -122,7 +122,7 @@ class KeepawayCoach:
         if self.bound.reached(self.log.episodes, self.log.cycles):
             self.over = True
             self._say(f"the run's bound is reached after episode {n}: game over")
-            return cmds + [f"(say {KEEPAWAY_END})"]
+            return cmds + [CoachSay("say", KEEPAWAY_END).wire()]
         return cmds + self._reset(keepers, takers, announce=True)
 
     def _reset(self, keepers, takers, announce: bool) -> list[str]:
@@ -134,12 +134,13 @@ class KeepawayCoach:
         cmds = []
         for side, players, spots in (("l", keepers, lay.keepers), ("r", takers, lay.takers)):
             for (unum, _x, _y, body), (x, y) in zip(players, spots):
-                cmds.append(f"(move (player {names[side]} {unum}) {_num(x)} {_num(y)} {body:g} 0 0)")
+                cmds.append(MovePlayer("move", team=names[side], unum=unum, x=x, y=y, body=body,
+                                       vel=(0, 0)).wire(exact=True))
         bx, by = lay.ball
-        cmds.append(f"(move (ball) {_num(bx)} {_num(by)} 0 0 0)")
+        cmds.append(MoveBall("move", x=bx, y=by, vel=(0, 0)).wire(exact=True))
         if self.rules.recover_at_reset:
-            cmds.append("(recover)")
+            cmds.append(_RECOVER)
         if announce:
-            cmds.append(f"(say {RESET_MESSAGE})")
+            cmds.append(CoachSay("say", RESET_MESSAGE).wire())
         self.judge.reset()
         return cmds

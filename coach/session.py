@@ -7,7 +7,6 @@ came from (rcssserver answers from a new per-client socket).
 
 from __future__ import annotations
 
-import re
 import select
 import socket
 import time
@@ -35,50 +34,28 @@ class Seen:
     """team name -> [(unum, x, y, body degrees)]"""
 
 
-_SG_TIME = re.compile(rb"\(see_global (\d+) ")
-_SG_BALL = re.compile(rb"\(\(b\) ([^ ()]+) ([^ ()]+)")
-_SG_PLAYER = re.compile(rb'\(\(p "([^"()]*)" (\d+)(?: goalie)?\) ([^ ()]+) ([^ ()]+) [^ ()]+ [^ ()]+ ([^ ()]+)')
-"""A see_global's player: team, unum, x, y, (vx, vy skipped), body."""
-
-
 def parse_see_global(data: bytes) -> Seen | None:
-    """``(see_global T ((g r) ..) ((b) X Y VX VY) ((p "TEAM" UNUM [goalie]) X Y ...) ...)``;
-    None if it is not one.
+    """``(see_global T ((g r) ..) ((b) X Y VX VY) ((p "TEAM" UNUM [goalie]) X Y ...) ...)`` (or
+    a ``(ok look ...)``) -> the fields the coach uses; None if it is neither.
 
-    It arrives every cycle, so the fields the coach uses (time, ball, players' positions and
-    bodies) are read with three scans; anything they do not fit goes through the protocol
-    package's parser.
-    """
-    m = _SG_TIME.match(data)
-    b = _SG_BALL.search(data) if m is not None else None
-    if b is not None:
-        try:
-            seen = Seen(int(m.group(1)), (float(b.group(1)), float(b.group(2))))
-            players = seen.players
-            for team, unum, x, y, body in _SG_PLAYER.findall(data, m.end()):
-                # + 0.0: a body of -0 is moved back as 0, as the protocol parser reads it
-                players.setdefault(team.decode("latin-1"), []).append(
-                    (int(unum), float(x), float(y), float(body) + 0.0))
-            return seen
-        except ValueError:
-            pass
-    return _parse_see_global_any(data)
-
-
-def _parse_see_global_any(data: bytes) -> Seen | None:
-    """The general reader (the protocol package's parser)."""
+    It arrives every cycle, so it takes the protocol package's fast path (signs of zero kept,
+    a body of -0 moved back as 0)."""
     try:
-        sg = _parse_see_global(data)
+        sg = _parse_see_global(data, signed_zero=True)
     except (ProtocolError, ValueError):
         return None
     seen = Seen(sg.time, (0.0, 0.0))
+    players = seen.players
     for o in sg.objects:
-        kind = o.kind
+        kind = o.key[0]
         if kind == "b":
-            seen.ball = (float(o.x), float(o.y))
-        elif kind == "p" and o.unum and isinstance(o.body, (int, float)):
-            seen.players.setdefault(o.team or "", []).append(
-                (o.unum, float(o.x), float(o.y), float(o.body)))
+            seen.ball = (float(o.v0), float(o.v1))
+        elif kind == "p":
+            body = o.v4  # X Y VX VY BODY NECK ...
+            team, unum = o.player()
+            if unum and body is not None and body.__class__ is not str:
+                players.setdefault(team or "", []).append(
+                    (unum, float(o.v0), float(o.v1), float(body) + 0.0))
     return seen
 
 

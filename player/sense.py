@@ -71,10 +71,10 @@ def parse_see(msg: str) -> See | None:
                 if pos is not None:
                     flags.append((pos, float(o.v0), float(o.v1)))
             elif c == "p":
-                unum = o.unum
+                team, unum = o.player()
                 v = _numbers(o) if unum else ()
                 full = len(v) >= 2
-                players.append(SeenPlayer(o.team, unum, float(o.v0), float(o.v1),
+                players.append(SeenPlayer(team, unum, float(o.v0), float(o.v1),
                                           v[0] if full else None, v[1] if full else None,
                                           v[2] if len(v) >= 3 else None, False))
             elif c == "P":

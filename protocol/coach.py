@@ -14,13 +14,20 @@ import msgspec
 
 from protocol.sexp import ProtocolError, Quoted, fmt_num, parse1
 
-__all__ = ["KEEPAWAY_END", "CoachCommand", "MoveBall", "MovePlayer", "ChangeMode", "CoachSay",
+__all__ = ["KEEPAWAY_END", "exact_num", "CoachCommand", "MoveBall", "MovePlayer", "ChangeMode", "CoachSay",
            "ChangePlayerTypeCmd", "parse_coach_command"]
 
 KEEPAWAY_END = "training Keepaway end"
 """Said by the keepaway coach instead of the episode reset after the run's last episode (our
 extension; rcssserver's referee has no bound).  Any trainer message ends a keeper's episode, so
 older players close the last episode as usual; ours also stop learning and leave the game."""
+
+def exact_num(x: float) -> str:
+    """A coordinate with all its digits (the shortest text that reads back as the same double):
+    rcssserver reads trainer moves with ``%lf``, so a trainer can place objects exactly where
+    it computed them, which ``%g``'s six digits would not."""
+    return repr(float(x))
+
 
 _SIMPLE = ("start", "look", "team_names", "recover", "check_ball", "done", "bye")
 _SWITCHES = ("eye", "ear")
@@ -45,10 +52,12 @@ class MoveBall(CoachCommand, frozen=True, gc=False):
     y: float = 0.0
     vel: tuple[float, float] | None = None
 
-    def wire(self) -> str:
+    def wire(self, exact: bool = False) -> str:
+        """``exact``: the position with all its digits (see :func:`exact_num`)."""
         f = fmt_num
+        p = exact_num if exact else fmt_num
         tail = "" if self.vel is None else f" 0 {f(self.vel[0])} {f(self.vel[1])}"
-        return f"(move (ball) {f(self.x)} {f(self.y)}{tail})"
+        return f"(move (ball) {p(self.x)} {p(self.y)}{tail})"
 
 
 class MovePlayer(CoachCommand, frozen=True, gc=False):
@@ -61,9 +70,11 @@ class MovePlayer(CoachCommand, frozen=True, gc=False):
     body: float | None = None
     vel: tuple[float, float] | None = None
 
-    def wire(self) -> str:
+    def wire(self, exact: bool = False) -> str:
+        """``exact``: the position with all its digits (see :func:`exact_num`)."""
         f = fmt_num
-        out = f"(move (player {self.team} {self.unum}) {f(self.x)} {f(self.y)}"
+        p = exact_num if exact else fmt_num
+        out = f"(move (player {self.team} {self.unum}) {p(self.x)} {p(self.y)}"
         if self.body is not None:
             out += f" {f(self.body)}"
             if self.vel is not None:

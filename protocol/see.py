@@ -99,9 +99,13 @@ class SeenObject(msgspec.Struct, array_like=True, gc=False):
     @property
     def unum(self) -> int:
         """Uniform number, 0 when not seen."""
-        rest = self._player_parts()[1]
+        return self.player()[1]
+
+    def player(self) -> tuple[str | None, int]:
+        """(team, unum) of a player, decoding the name once (per-cycle readers want both)."""
+        team, rest = self._player_parts()
         num = rest[1:].split(",", 1)[0]
-        return int(num) if num.isdigit() else 0
+        return team, int(num) if num.isdigit() else 0
 
     @property
     def goalie(self) -> bool:
@@ -339,12 +343,13 @@ def parse_see(data: bytes, exact: bool = False, signed_zero: bool = False) -> Se
             or _parse_exact(data, See, False))
 
 
-def parse_see_global(data: bytes, exact: bool = False) -> SeeGlobal:
-    """Parse a coach's ``(see_global ...)`` or ``(ok look ...)``; :class:`ProtocolError` if neither."""
+def parse_see_global(data: bytes, exact: bool = False, signed_zero: bool = False) -> SeeGlobal:
+    """Parse a coach's ``(see_global ...)`` or ``(ok look ...)``; :class:`ProtocolError` if neither.
+    ``exact`` and ``signed_zero`` as for :func:`parse_see`."""
     look = data.startswith(b"(ok look ")
     if not exact:
-        fast = (_fast(data, b"(ok look ", _DECODE_GLOBAL, b",true]") if look
-                else _fast(data, b"(see_global ", _DECODE_GLOBAL, b"]"))
+        fast = (_fast(data, b"(ok look ", _DECODE_GLOBAL, b",true]", signed_zero) if look
+                else _fast(data, b"(see_global ", _DECODE_GLOBAL, b"]", signed_zero))
         if fast is not None:
             return fast
     return _parse_exact(data, SeeGlobal, look)
