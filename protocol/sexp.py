@@ -152,6 +152,8 @@ def parse1(data: bytes | str) -> list:
 
 def fmt_num(x: float | int) -> str:
     """Format a number as C++ ``ostream << double`` does (``%.6g``): ``-0``, ``1e-05``."""
+    if x.__class__ is float:  # the common case first: formatting is per message, per number
+        return "%g" % x
     if isinstance(x, int) and not isinstance(x, bool):
         return str(x)
     return "%g" % x

@@ -22,7 +22,8 @@ import time as _time
 from typing import TYPE_CHECKING, TextIO
 
 from protocol.params import MONITOR_VERSION
-from server.monitor import ball_item, player_items, team_fields
+from protocol.monitor import BoardMessage
+from server.monitor import show, team_fields
 
 if TYPE_CHECKING:  # pragma: no cover
     from server.world import Player, World
@@ -120,11 +121,11 @@ class GameLog:
         if team != self._team:
             self._team = team
             w(f"(team {t} {team})\n")
-        w(f"(show {t}" + ball_item(world) + player_items(world, self.layout) + ")\n")
+        w(show(world, log=True).format(self.layout, nul=False).decode("latin-1") + "\n")
 
     def message(self, world: "World", text: str) -> None:
         """A message-board line (record_messages, or the result at shutdown)."""
-        self.f.write(f'(msg {world.time} 1 "{text}")\n')
+        self.f.write(BoardMessage(world.time, 1, text).format(nul=False).decode("latin-1") + "\n")
 
     def finish(self, world: "World", started: _time.struct_time) -> None:
         stamp = _time.strftime("%Y%m%d%H%M", started)

@@ -10,8 +10,8 @@ How ``server.network`` uses it:
 * A datagram on a monitor's own socket: ``monitor.handle(world, data)`` -> replies;
   afterwards drop the monitor if ``monitor.closed`` (``(dispbye)``).
 
-The player layout of the show message is shared with the game log (``server.gamelog``):
-``player_items(world, version)``.
+The show is ``protocol.monitor``'s :class:`~protocol.monitor.Show`, built by ``show(world)``
+and shared with the game log (``server.gamelog``).
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from __future__ import annotations
 import re
 from typing import TYPE_CHECKING
 
+from protocol.monitor import BoardMessage, Show, ShowPlayer
 from protocol.params import MONITOR_VERSION
 from server.see_math import RAD2DEG, quantize
 from server.game_control import (ball_pos_info, call_foul, drop_ball, kick_off, move_player,
@@ -44,58 +45,49 @@ _CHANGE_MODE = re.compile(r"\s*\(\s*change_mode\s+([-0-9a-zA-Z.+*/?<>_]{1,127})\
 _SIDES = {1: "l", -1: "r"}
 
 
-def _q(v: float) -> str:
-    return "%g" % quantize(v, 0.0001)
+def _q(v: float) -> float:
+    return quantize(v, 0.0001)
 
 
-def _qd(v: float) -> str:
-    return "%g" % quantize(v, 0.001)
+def _qd(v: float) -> float:
+    return quantize(v, 0.001)
 
 
-def player_items(world: "World", version: int) -> str:
-    """The 22 ``((SIDE UNUM) TYPE STATE X Y ...)`` items, in the v3, v4 or v5 layout."""
-    out = []
-    for p in world.players:
-        s = (f" (({p.side} {p.unum}) {p.type_id} {hex(p.state) if p.state else 0}"
-             f" {_q(p.x)} {_q(p.y)} {_q(p.vx)} {_q(p.vy)} {_qd(p.angle_body * RAD2DEG)}"
-             f" {_qd(p.angle_neck * RAD2DEG)}")
-        if p.pointing:
-            s += f" {_q(p.arm_tx)} {_q(p.arm_ty)}"
-        s += f" (v {'h' if p.view_quality == 'high' else 'l'} {_qd(p.visible_angle)})"
-        if version >= 5:
-            s += f" (fp {_q(p.focus_dist)} {_q(p.focus_dir)})"
-        s += f" (s {p.stamina:g} {p.effort:g} {p.recovery:g}"
-        s += f" {p.capacity:g})" if version >= 4 else ")"
-        if p.enabled and p.attention_side:
-            s += f" (f {p.attention_side} {p.attention_unum})"
-        s += (f" (c {p.kick_count} {p.dash_count} {p.turn_count} {p.catch_count} {p.move_count}"
-              f" {p.turn_neck_count} {p.change_view_count} {p.say_count} {p.tackle_count}"
-              f" {p.pointto_count} {p.attentionto_count}")
-        s += f" {p.change_focus_count}))" if version >= 5 else "))"
-        out.append(s)
-    return "".join(out)
-
-
-def ball_item(world: "World") -> str:
+def show(world: "World", log: bool = False) -> Show:
+    """The cycle's ``show`` (positions to 0.0001, angles to 0.001, as rcssserver's serializer
+    rounds them); without play mode and teams for a game log (``log``)."""
     b = world.ball
-    return f" ((b) {_q(b.x)} {_q(b.y)} {_q(b.vx)} {_q(b.vy)})"
+    players = [ShowPlayer(
+        p.side, p.unum, p.type_id, p.state, _q(p.x), _q(p.y), _q(p.vx), _q(p.vy),
+        _qd(p.angle_body * RAD2DEG), _qd(p.angle_neck * RAD2DEG),
+        "h" if p.view_quality == "high" else "l", _qd(p.visible_angle), p.stamina, p.effort,
+        p.recovery, (p.kick_count, p.dash_count, p.turn_count, p.catch_count, p.move_count,
+                     p.turn_neck_count, p.change_view_count, p.say_count, p.tackle_count,
+                     p.pointto_count, p.attentionto_count, p.change_focus_count),
+        p.capacity, (_q(p.arm_tx), _q(p.arm_ty)) if p.pointing else None,  # point
+        (_q(p.focus_dist), _q(p.focus_dir)),  # focus_point
+        (p.attention_side, p.attention_unum) if p.enabled and p.attention_side else None,
+    ) for p in world.players]
+    ball = (_q(b.x), _q(b.y), _q(b.vx), _q(b.vy))
+    if log:
+        return Show(world.time, ball, players)
+    return Show(world.time, ball, players, PLAY_MODE_ID.get(world.play_mode, 0),
+                (world.team_l or "null", world.team_r or "null", world.score_l, world.score_r))
 
 
 def team_fields(world: "World") -> str:
-    """``LNAME RNAME LSCORE RSCORE`` (``null`` for a missing team)."""
+    """``LNAME RNAME LSCORE RSCORE`` (``null`` for a missing team), as a game log's team line."""
     return f"{world.team_l or 'null'} {world.team_r or 'null'} {world.score_l} {world.score_r}"
 
 
 def show_message(world: "World", version: int) -> bytes:
     """The monitor ``show`` datagram of the current cycle."""
-    text = (f"(show {world.time} (pm {PLAY_MODE_ID.get(world.play_mode, 0)}) (tm {team_fields(world)})"
-            + ball_item(world) + player_items(world, version) + ")")
-    return text.encode("latin-1") + b"\0"
+    return show(world).format(version)
 
 
 def board_message(world: "World", text: str) -> bytes:
     """A message-board line ``(msg TIME 1 "TEXT")``."""
-    return f'(msg {world.time} 1 "{text}")'.encode("latin-1") + b"\0"
+    return BoardMessage(world.time, 1, text).format()
 
 
 _IS_DISPINIT = re.compile(rb"\s*\(\s*dispinit\b")
