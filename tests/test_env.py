@@ -47,7 +47,7 @@ def test_gymnasium_check_env_through_make(tmp_path):
     checker (seeded determinism of reset and step included) passes; close leaves nothing."""
     env = gymnasium.make("keepaway_env:keepaway/Keeper-v0", run_dir=tmp_path / "run")
     try:
-        check_env(env.unwrapped, skip_close_check=True)
+        check_env(env.unwrapped)
         obs, info = env.reset()
         assert obs.shape == (13,) and env.action_space.n == 3
         assert info["episode"] >= 1
