@@ -33,10 +33,12 @@ def server_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
     if args.game_log:
         params.update({"game_log_dir": str(run_dir), "game_log_fixed": "true",
                        "game_log_fixed_name": "game", "game_log_compression": "0"})
+    params = {f"server::{k}": v for k, v in params.items()}
     for a in args.server_arg:
         k, _, v = a.partition("=")
-        params[k.removeprefix("server::")] = v
-    return [sys.executable, "-m", "server", *(f"server::{k}={v}" for k, v in params.items()),
+        # NAME and server::NAME are server parameters; player::NAME passes as it is
+        params[k if k.startswith("player::") else "server::" + k.removeprefix("server::")] = v
+    return [sys.executable, "-m", "server", *(f"{k}={v}" for k, v in params.items()),
             "--rules", args.rules, "--host", args.host, "--seed", str(args.seed),
             "--think-timeout", f"{args.think_timeout:g}"]
 

@@ -107,7 +107,8 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
                    help="restarts allowed per process before the run stops (default 5)")
     r.add_argument("--game-log", action="store_true", help="write game.rcg in the run directory")
     r.add_argument("--server-arg", action="append", default=[], metavar="NAME=VALUE",
-                   help="extra server::NAME=VALUE override (repeatable)")
+                   help="extra server::NAME=VALUE (or NAME=VALUE) override, or a "
+                        "player::NAME=VALUE one (repeatable)")
     r.add_argument("--keeper-arg", action="append", default=[], metavar="ARG",
                    help="extra argument for every keeper, e.g. --keeper-arg=--alpha=0.1")
     r.add_argument("--quiet", action="store_true", help="no progress lines, only errors")

@@ -52,6 +52,15 @@ def test_runs_with_adjacent_seeds_share_no_process_seed(tmp_path):
     assert seeds(41) == s41                                   # still reproducible
 
 
+def test_server_args_reach_the_server(tmp_path):
+    """--server-arg takes server:: (or bare) and player:: parameters, after the launcher's."""
+    argv = commands.server_argv(_args("--server-arg", "server::synch_offset=60",
+                                      "--server-arg", "kick_rand=0",
+                                      "--server-arg", "player::player_types=7"), tmp_path)
+    assert "server::synch_offset=60" in argv and "server::synch_offset=80" not in argv
+    assert "server::kick_rand=0" in argv and "player::player_types=7" in argv
+
+
 def test_think_timeout_reaches_the_server_and_missed_cycles_are_reported(tmp_path):
     """--think-timeout is passed to the server (rcssserver's 1.25 s by default, a bad value
     refused); at the end a run counts the missed cycles its server logged, the first one's
