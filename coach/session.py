@@ -12,12 +12,14 @@ import socket
 import time
 from dataclasses import dataclass, field
 
+from protocol.commands import Init
 from protocol.params import ServerParam
 from protocol.see import parse_see_global as _parse_see_global
 from protocol.sexp import ProtocolError, parse1
 
 VERSION = 15
 """Trainer protocol version we speak: named parameters, see_global with v13+ player flags."""
+_INIT = Init(None, VERSION).wire().encode() + b"\0"
 
 
 class SessionError(RuntimeError):
@@ -109,7 +111,7 @@ class TrainerSession:
         last_error = ""
         while time.monotonic() < deadline:
             try:
-                self.sock.sendto(b"(init (version %d))\0" % VERSION, self.server)
+                self.sock.sendto(_INIT, self.server)
             except OSError as e:
                 last_error = str(e)
             got = self._recvfrom(0.5)

@@ -7,7 +7,7 @@ The same object feeds the world model's prediction (what the commands will do) a
 from __future__ import annotations
 
 from player.geometry import polar
-from player.sense import fmt
+from protocol.commands import Dash, Kick, Turn, TurnNeck, short_num
 
 
 class Actions:
@@ -39,12 +39,12 @@ class Actions:
     def encode(self) -> str:
         out = []
         if self.kick is not None:
-            out.append(f"(kick {fmt(self.kick[0])} {fmt(self.kick[1])})")
+            out.append(Kick(*self.kick).wire(short_num))
         elif self.dash is not None:
             p, d = self.dash
-            out.append(f"(dash {fmt(p)})" if d == 0 else f"(dash {fmt(p)} {fmt(d)})")
+            out.append(Dash(p, None if d == 0 else d).wire(short_num))
         elif self.turn:
-            out.append(f"(turn {fmt(self.turn)})")
+            out.append(Turn(self.turn).wire(short_num))
         if self.neck:
-            out.append(f"(turn_neck {fmt(self.neck)})")
+            out.append(TurnNeck(self.neck).wire(short_num))
         return "".join(out)

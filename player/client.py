@@ -18,12 +18,16 @@ import sys
 import time
 from typing import Callable, Protocol
 
+from protocol.commands import Bye, Done, Init
 from protocol.params import PlayerType, ServerParam
 from protocol.sexp import ProtocolError, parse1
 from player.actions import Actions
 from player.params import Params
 from player.sense import parse_see, parse_sense_body
 from player.worldmodel import WorldModel
+
+_BYE = Bye().wire()
+_DONE = Done().wire()
 
 
 class Agent(Protocol):
@@ -83,8 +87,7 @@ class Client:
 
     def connect(self) -> bool:
         """Send init until the server replies; False if it never does within ``give_up``."""
-        v = f"{self.version:g}"
-        init = f"(init {self.team} (version {v}))"
+        init = Init(self.team, self.version).wire()
         start = time.monotonic()
         held, self.server = self.server, None
         while time.monotonic() - start < self.give_up:
@@ -134,7 +137,7 @@ class Client:
                     if self.over:
                         log(f"{self.team} {self.wm.unum}: the coach ended the game at "
                             f"{self.wm.time}; leaving")
-                        self._send("(bye)")
+                        self._send(_BYE)
                     return 0
                 log(f"{self.team}: server silent for {self.idle_timeout:g} s; reconnecting")
                 self.wm.reset_episode()
@@ -147,7 +150,7 @@ class Client:
                     return 0
         except _Stop:
             if self.server is not None:
-                self._send("(bye)")
+                self._send(_BYE)
             return 0
         finally:
             signal.signal(signal.SIGTERM, old[0])
@@ -285,7 +288,7 @@ class Client:
             if self.trace is not None:
                 self._write_trace(cmd)
         if done:
-            cmd += "(done)"
+            cmd += _DONE
         if cmd:
             self._send(cmd)
 

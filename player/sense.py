@@ -179,9 +179,3 @@ def _read_items(msg: str) -> SenseBody | None:
                          ["ball"] in items.get("collision", []))
     except (ValueError, TypeError, IndexError):
         return None
-
-
-def fmt(x: float) -> str:
-    """A command argument: short fixed-point text the server's lexer accepts."""
-    s = f"{x:.2f}".rstrip("0").rstrip(".")
-    return "0" if s in ("-0", "") else s

@@ -16,37 +16,43 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Union
+from typing import Callable, Union
 
 import msgspec
 
-from protocol.sexp import MAX_DATAGRAM, fmt_num
+from protocol.sexp import MAX_DATAGRAM, fmt_num, tagged_text
 
 __all__ = [
     "Dash", "DashLegs", "Turn", "TurnNeck", "ChangeFocus", "Kick", "LongKick", "Catch", "Say",
     "SenseBodyRequest", "Score", "Move", "ChangeView", "Compression", "Bye", "Done", "PointTo",
     "AttentionTo", "Tackle", "Clang", "Ear", "SynchSee", "GaussianSee", "Init", "Reconnect", "Command",
     "ParsedCommands",
-    "parse_commands", "format_commands", "ARG_RANGES", "clamp", "dash_direction", "is_finite",
+    "parse_commands", "format_commands", "short_num", "ARG_RANGES", "clamp", "dash_direction", "is_finite",
     "MAIN_ACTIONS",
 ]
 
 
 class _Cmd(msgspec.Struct, frozen=True, gc=False):
-    def wire(self) -> str:
-        raise NotImplementedError
+    def wire(self, num: Callable[[float], str] = fmt_num) -> str:
+        """``(TAG ARG ...)``, numbers written by ``num`` (:func:`protocol.sexp.tagged_text`);
+        commands of another shape write themselves."""
+        return tagged_text(self, num)
 
 
 def _n(x: float) -> str:
     return fmt_num(x)
 
 
+def short_num(x: float) -> str:
+    """A short fixed-point argument (two decimals, trailing zeros dropped) that the server's
+    lexer accepts: what clients send, e.g. ``Kick(p, d).wire(short_num)``."""
+    s = f"{x:.2f}".rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "") else s
+
+
 class Dash(_Cmd, tag="dash"):
     power: float
     dir: float | None = None
-
-    def wire(self) -> str:
-        return f"(dash {_n(self.power)})" if self.dir is None else f"(dash {_n(self.power)} {_n(self.dir)})"
 
 
 class DashLegs(_Cmd, tag="dash_legs"):
@@ -61,31 +67,19 @@ class DashLegs(_Cmd, tag="dash_legs"):
 class Turn(_Cmd, tag="turn"):
     moment: float
 
-    def wire(self) -> str:
-        return f"(turn {_n(self.moment)})"
-
 
 class TurnNeck(_Cmd, tag="turn_neck"):
     moment: float
-
-    def wire(self) -> str:
-        return f"(turn_neck {_n(self.moment)})"
 
 
 class ChangeFocus(_Cmd, tag="change_focus"):
     dist_moment: float
     dir_moment: float
 
-    def wire(self) -> str:
-        return f"(change_focus {_n(self.dist_moment)} {_n(self.dir_moment)})"
-
 
 class Kick(_Cmd, tag="kick"):
     power: float
     dir: float
-
-    def wire(self) -> str:
-        return f"(kick {_n(self.power)} {_n(self.dir)})"
 
 
 class LongKick(_Cmd, tag="long_kick"):
@@ -94,15 +88,9 @@ class LongKick(_Cmd, tag="long_kick"):
     power: float
     dir: float
 
-    def wire(self) -> str:
-        return f"(long_kick {_n(self.power)} {_n(self.dir)})"
-
 
 class Catch(_Cmd, tag="catch"):
     dir: float
-
-    def wire(self) -> str:
-        return f"(catch {_n(self.dir)})"
 
 
 class Say(_Cmd, tag="say"):
@@ -116,21 +104,16 @@ class Say(_Cmd, tag="say"):
 
 
 class SenseBodyRequest(_Cmd, tag="sense_body"):
-    def wire(self) -> str:
-        return "(sense_body)"
+    """``(sense_body)``: ask for a sense_body now."""
 
 
 class Score(_Cmd, tag="score"):
-    def wire(self) -> str:
-        return "(score)"
+    """``(score)``."""
 
 
 class Move(_Cmd, tag="move"):
     x: float
     y: float
-
-    def wire(self) -> str:
-        return f"(move {_n(self.x)} {_n(self.y)})"
 
 
 class ChangeView(_Cmd, tag="change_view"):
@@ -139,26 +122,17 @@ class ChangeView(_Cmd, tag="change_view"):
     quality: str | None = None
     """``high``, ``low`` or None (high)."""
 
-    def wire(self) -> str:
-        return f"(change_view {self.width})" if self.quality is None else \
-            f"(change_view {self.width} {self.quality})"
-
 
 class Compression(_Cmd, tag="compression"):
     level: int
 
-    def wire(self) -> str:
-        return f"(compression {self.level})"
-
 
 class Bye(_Cmd, tag="bye"):
-    def wire(self) -> str:
-        return "(bye)"
+    """``(bye)``: leave the game."""
 
 
 class Done(_Cmd, tag="done"):
-    def wire(self) -> str:
-        return "(done)"
+    """``(done)``: this client's commands of the cycle are all sent (synchronous mode)."""
 
 
 class PointTo(_Cmd, tag="pointto"):
@@ -217,13 +191,11 @@ class Ear(_Cmd, tag="ear"):
 
 
 class SynchSee(_Cmd, tag="synch_see"):
-    def wire(self) -> str:
-        return "(synch_see)"
+    """``(synch_see)``."""
 
 
 class GaussianSee(_Cmd, tag="gaussian_see"):
-    def wire(self) -> str:
-        return "(gaussian_see)"
+    """``(gaussian_see)``."""
 
 
 class Init(_Cmd, tag="init"):
@@ -251,9 +223,6 @@ class Init(_Cmd, tag="init"):
 class Reconnect(_Cmd, tag="reconnect"):
     team: str
     unum: int
-
-    def wire(self) -> str:
-        return f"(reconnect {self.team} {self.unum})"
 
 
 Command = Union[Dash, DashLegs, Turn, TurnNeck, ChangeFocus, Kick, LongKick, Catch, Say,

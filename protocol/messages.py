@@ -23,7 +23,7 @@ from protocol.fullstate import parse_fullstate
 from protocol.params import PlayerParam, PlayerType, ServerParam
 from protocol.see import parse_see, parse_see_global
 from protocol.sense_body import parse_sense_body
-from protocol.sexp import ProtocolError, Quoted, fmt_num, parse
+from protocol.sexp import ProtocolError, Quoted, fmt_num, parse, tagged_text
 
 __all__ = [
     "InitReply", "Reconnect", "Error", "Warning", "Ok", "Think", "ScoreReply", "ChangePlayerType",
@@ -33,7 +33,9 @@ __all__ = [
 
 class _Msg(msgspec.Struct, frozen=True, gc=False):
     def text(self) -> str:
-        raise NotImplementedError
+        """``(TAG FIELD ...)`` (:func:`protocol.sexp.tagged_text`); replies of another shape
+        write themselves."""
+        return tagged_text(self)
 
     def format(self, nul: bool = True) -> bytes:
         data = self.text().encode("latin-1")
@@ -57,24 +59,15 @@ class Reconnect(_Msg, tag="reconnect"):
     side: str
     play_mode: str
 
-    def text(self) -> str:
-        return f"(reconnect {self.side} {self.play_mode})"
-
 
 class Error(_Msg, tag="error"):
     """``(error TEXT)``; TEXT may hold spaces (``no team with name X``)."""
 
     message: str
 
-    def text(self) -> str:
-        return f"(error {self.message})"
-
 
 class Warning(_Msg, tag="warning"):
     message: str
-
-    def text(self) -> str:
-        return f"(warning {self.message})"
 
 
 class Ok(_Msg, tag="ok"):
@@ -91,17 +84,13 @@ class Ok(_Msg, tag="ok"):
 
 
 class Think(_Msg, tag="think"):
-    def text(self) -> str:
-        return "(think)"
+    """``(think)``: the synchronous server's call for this cycle's commands."""
 
 
 class ScoreReply(_Msg, tag="score"):
     time: int
     our: int
     their: int
-
-    def text(self) -> str:
-        return f"(score {self.time} {self.our} {self.their})"
 
 
 class ChangePlayerType(_Msg, tag="change_player_type"):
@@ -115,9 +104,7 @@ class ChangePlayerType(_Msg, tag="change_player_type"):
     def text(self) -> str:
         if self.side is not None:
             return f"(change_player_type {self.side} {self.unum} goalie)"
-        if self.type_id is None:
-            return f"(change_player_type {self.unum})"
-        return f"(change_player_type {self.unum} {self.type_id})"
+        return tagged_text(self)
 
 
 class Hear(_Msg, tag="hear"):

@@ -159,6 +159,17 @@ def fmt_num(x: float | int) -> str:
     return "%g" % x
 
 
+def tagged_text(struct, num=fmt_num) -> str:
+    """``(TAG FIELD ...)`` of a tagged msgspec Struct: its fields in order, strings as they are,
+    numbers written by ``num``, None left out (the shape of most commands and short replies)."""
+    out = [struct.__struct_config__.tag]
+    for name in struct.__struct_fields__:
+        v = getattr(struct, name)
+        if v is not None:
+            out.append(v if v.__class__ is str else num(v))
+    return "(" + " ".join(out) + ")"
+
+
 def _enc(expr, out: list[str]) -> None:
     if isinstance(expr, list):
         out.append("(")
