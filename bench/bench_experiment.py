@@ -1,19 +1,24 @@
 """Two 3v2 trials at once on Ray against the same two run one after the other.
 
-    .venv/bin/python bench/bench_experiment.py [--sim-hours 0.2] [--rounds 1]
+    .venv/bin/python bench/bench_experiment.py [--seconds 20] [--rounds 1]
 
-Both arms run the same two trials of ``python -m launch experiment fig12`` (learning, the same
-seeds, --sim-hours H each): one after the other as plain launcher subprocesses, then as two Ray
-tasks of one CPU each on a local Ray started beforehand (its start-up is not timed).  The figure
-is the total simulated cycles per wall-clock second of each arm and their ratio; the arms
-alternate over ``--rounds`` and the median ratio is printed.  Target: at least 0.9 (running
-trials side by side on Ray costs nothing that matters).
+The trials are the two learning trials of ``python -m launch experiment fig12 --trials 2`` (the
+same seeds in both arms).  One after the other: each as a plain ``python -m launch`` subprocess,
+alone.  At once: both as the experiment's Ray tasks (one CPU each, port leases, the launcher as a
+subprocess) on a local Ray started beforehand.  In each arm the rate is the simulated cycles
+logged per wall-clock second over ``--seconds`` once every trial of the arm has finished its
+first episode (start-up, the same in both arms, is left out); one after the other the total rate
+is the mean of the two trials' rates (the rate of running them back to back), at once it is the
+sum.  The arms alternate over ``--rounds``; the median ratio is printed.  Target: at least 0.9.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -23,67 +28,86 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from launch import experiment, trials as tr  # noqa: E402
 from launch.catalog import EXPERIMENTS  # noqa: E402
+from launch.ports import PortLease  # noqa: E402
+
+START_TIMEOUT = 300.0
 
 
-def _trials(out: Path, hours: float) -> list[tr.Trial]:
-    a = experiment.parser().parse_args(["fig12", "--only", "learned", "--trials", "2",
-                                        "--sim-hours", f"{hours:g}"])
-    return experiment.trials_of(EXPERIMENTS["fig12"], a, out), a
+def _trials(out: Path) -> list[tr.Trial]:
+    a = experiment.parser().parse_args(["fig12", "--only", "learned", "--trials", "2"])
+    return experiment.trials_of(EXPERIMENTS["fig12"], a, out)
 
 
-def _cycles(ts: list[tr.Trial]) -> int:
-    return sum(tr.progress_of(t)[1] for t in ts)
+def _rate(ts: list[tr.Trial], seconds: float, alive) -> float:
+    """Cycles per second summed over ``ts`` during ``seconds`` after each logged an episode."""
+    deadline = time.monotonic() + START_TIMEOUT
+    while any(tr.progress_of(t)[0] < 1 for t in ts):
+        if time.monotonic() > deadline or not alive():
+            raise SystemExit("bench_experiment: a trial did not start:\n" +
+                             "\n".join(tr.tail(t.run_dir / "launch.log") for t in ts))
+        time.sleep(0.2)
+    c0, t0 = sum(tr.progress_of(t)[1] for t in ts), time.monotonic()
+    time.sleep(seconds)
+    return (sum(tr.progress_of(t)[1] for t in ts) - c0) / (time.monotonic() - t0)
 
 
-def sequential(out: Path, hours: float) -> float:
-    ts, _ = _trials(out, hours)
+def one_after_the_other(out: Path, seconds: float) -> float:
+    rates = []
+    for t in _trials(out):
+        tr.clear(t.run_dir)
+        t.run_dir.mkdir(parents=True)
+        with PortLease() as lease, open(t.run_dir / "launch.log", "ab") as log:
+            p = subprocess.Popen(t.command(lease.port), stdout=log, stderr=subprocess.STDOUT,
+                                 cwd=tr.PROJECT_ROOT, start_new_session=True)
+            try:
+                rates.append(_rate([t], seconds, lambda: p.poll() is None))
+            finally:
+                os.killpg(p.pid, signal.SIGTERM)
+                p.wait(timeout=tr.STOP_GRACE + 5)
+    return statistics.mean(rates)
+
+
+def at_once_on_ray(ray, out: Path, seconds: float) -> float:
+    ts = _trials(out)
+    task = ray.remote(tr.run_trial)
     for t in ts:
         tr.clear(t.run_dir)
-    t0 = time.monotonic()
-    for t in ts:
-        if tr.run_trial(t)["status"] != 0:
-            raise SystemExit(f"bench_experiment: {t.name} failed:\n{tr.tail(t.run_dir / 'launch.log')}")
-    return _cycles(ts) / (time.monotonic() - t0)
-
-
-def on_ray(ray, out: Path, hours: float) -> float:
-    ts, a = _trials(out, hours)
-    for t in ts:
-        tr.clear(t.run_dir)
-    a.progress_every = 1e9
-    sched = experiment.Scheduler(ray, EXPERIMENTS["fig12"], ts, out, a)
-    t0 = time.monotonic()
-    sched.run()
-    if sched.failed:
-        raise SystemExit(f"bench_experiment: failed: {sched.failed}")
-    return _cycles(ts) / (time.monotonic() - t0)
+    refs = [task.options(num_cpus=t.processes * experiment.CPUS_PER_PROCESS,
+                         max_retries=0).remote(t) for t in ts]
+    try:
+        return _rate(ts, seconds, lambda: not ray.wait(refs, num_returns=1, timeout=0)[0])
+    finally:
+        for r in refs:
+            ray.cancel(r)
+        ray.wait(refs, num_returns=len(refs), timeout=tr.STOP_GRACE + 5)
 
 
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--sim-hours", type=float, default=0.2, help="per trial (default 0.2)")
+    p.add_argument("--seconds", type=float, default=20.0, help="measured window (default 20)")
     p.add_argument("--rounds", type=int, default=1)
     a = p.parse_args()
     import ray
-    ray.init(num_cpus=2, include_dashboard=False, object_store_memory=80 * 1024 * 1024,
-             log_to_driver=False, logging_level="warning")
+    ray.init(num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=False,
+             object_store_memory=experiment.RAY_OBJECT_STORE, logging_level="warning",
+             _system_config=experiment.RAY_SYSTEM)
     ratios = []
     try:
         with tempfile.TemporaryDirectory(prefix="bench-experiment-") as d:
             for r in range(a.rounds):
-                arms = [("sequential", lambda: sequential(Path(d) / "seq", a.sim_hours)),
-                        ("ray", lambda: on_ray(ray, Path(d) / "ray", a.sim_hours))]
+                arms = [("seq", lambda: one_after_the_other(Path(d) / "seq", a.seconds)),
+                        ("ray", lambda: at_once_on_ray(ray, Path(d) / "ray", a.seconds))]
                 if r % 2:
                     arms.reverse()
                 rate = {name: run() for name, run in arms}
-                ratios.append(rate["ray"] / rate["sequential"])
-                print(f"bench_experiment: round {r + 1}: one after the other "
-                      f"{rate['sequential']:.0f} cycles/s, two at once on Ray {rate['ray']:.0f} "
-                      f"cycles/s, ratio {ratios[-1]:.2f}", flush=True)
+                ratios.append(rate["ray"] / rate["seq"])
+                print(f"bench_experiment: round {r + 1}: one after the other {rate['seq']:.0f} "
+                      f"cycles/s, two at once on Ray {rate['ray']:.0f} cycles/s, ratio "
+                      f"{ratios[-1]:.2f} (load {os.getloadavg()[0]:.1f})", flush=True)
     finally:
         ray.shutdown()
     print(f"bench_experiment: two 3v2 trials at once on Ray / one after the other: "
-          f"{statistics.median(ratios):.2f}x total cycles/s (median of {len(ratios)}; "
+          f"{statistics.median(ratios):.2f}x total cycles/s (median of {len(ratios)} rounds; "
           f"target >= 0.9)")
     return 0
 

@@ -32,6 +32,11 @@ side by side on two cores lose nothing of the total rate (bench/bench_experiment
 a trial lets Ray run as many as there are cores."""
 RAY_OBJECT_STORE = 100 * 1024 * 1024
 """Trials pass only small dicts through Ray: a small object store keeps a local Ray light."""
+RAY_SYSTEM = {"worker_niceness": 0}
+"""Ray starts its workers 15 nice levels down by default, and a trial (the launcher and its
+stack) would inherit that: on a machine doing anything else its synchronous cycles then wait
+behind every other process (10x fewer cycles/s at load 50).  A local Ray's trials run at the
+experiment's own priority; a cluster's nodes need ``RAY_worker_niceness=0 ray start ...``."""
 
 
 def parser() -> argparse.ArgumentParser:
@@ -162,7 +167,8 @@ def start_ray(a: argparse.Namespace):
         ray.init(address=a.address, logging_level="warning", log_to_driver=False)
     else:
         ray.init(num_cpus=a.num_cpus, include_dashboard=False, logging_level="warning",
-                 object_store_memory=RAY_OBJECT_STORE, log_to_driver=False)
+                 object_store_memory=RAY_OBJECT_STORE, log_to_driver=False,
+                 _system_config=RAY_SYSTEM)
     return ray, True
 
 
@@ -237,7 +243,8 @@ class Scheduler:
             why = (f"exit status {res['status']}" if res["status"] != 0
                    else "ended before its bound")
             if self.attempts[t.name] < 2:
-                self.say(f"{t.name} failed ({why}); running it again")
+                last = "\n".join("    | " + line for line in res["log"].splitlines()[-3:])
+                self.say(f"{t.name} failed ({why}); running it again. It ended:\n{last}")
                 self.waiting.insert(0, t)
             else:
                 self.failed[t.name] = f"{why}; the end of {t.run_dir / 'launch.log'}:\n" + \
@@ -346,15 +353,22 @@ def main(argv: list[str]) -> int:
             sched.cancel()
         if own:
             ray.shutdown()
+        if sched is not None and sched.done:
+            _report(exp, trials, out, sched.done, a, "the trials complete so far: ")
         return 128 + (signal.Signals[_STOP[0]] if _STOP else signal.SIGINT)
     finally:
         for s, hnd in old.items():
             signal.signal(s, hnd)
     if own:
         ray.shutdown()
-    from launch import report
-    paths = report.write(exp, trials, out, sched.done, a)
-    print(f"experiment {exp.name}: wrote {', '.join(str(p) for p in paths)}", flush=True)
+    _report(exp, trials, out, sched.done, a)
     for name, why in sched.failed.items():
         print(f"experiment {exp.name}: {name} FAILED: {why}", file=sys.stderr, flush=True)
     return 1 if sched.failed else 0
+
+
+def _report(exp: Experiment, trials: list[tr.Trial], out: Path, done: set[str],
+            a: argparse.Namespace, what: str = "") -> None:
+    from launch import report
+    paths = report.write(exp, trials, out, done, a)
+    print(f"experiment {exp.name}: {what}wrote {', '.join(str(p) for p in paths)}", flush=True)

@@ -39,7 +39,7 @@ START = 240.0
 @pytest.fixture(scope="module")
 def ray_session():
     ray.init(num_cpus=2, include_dashboard=False, object_store_memory=80 * 1024 * 1024,
-             log_to_driver=False, logging_level="warning")
+             log_to_driver=False, logging_level="warning", _system_config=experiment.RAY_SYSTEM)
     yield
     ray.shutdown()
 
