@@ -27,7 +27,7 @@ from protocol.sexp import ProtocolError, Quoted, fmt_num, parse, tagged_text
 
 __all__ = [
     "InitReply", "Reconnect", "Error", "Warning", "Ok", "Think", "ScoreReply", "ChangePlayerType",
-    "Hear", "HEAR_FORMS", "parse_hear", "parse_server_message",
+    "Hear", "HEAR_FORMS", "hear_text", "parse_hear", "parse_server_message",
 ]
 
 
@@ -126,9 +126,15 @@ class Hear(_Msg, tag="hear"):
     team: str | None = None
 
     def text(self) -> str:
-        fields = {"time": self.time, "sender": self.sender, "message": self.message, "team": self.team,
-                  "unum": self.unum, "dir": fmt_num(self.direction) if self.direction is not None else ""}
-        return "(hear " + HEAR_FORMS[self.form][1].format_map(fields) + ")"
+        return hear_text(self.form, time=self.time, sender=self.sender, message=self.message,
+                         team=self.team, unum=self.unum,
+                         dir=fmt_num(self.direction) if self.direction is not None else "")
+
+
+def hear_text(form: str, **fields) -> str:
+    """A ``(hear ...)`` in the layout ``form`` of :data:`HEAR_FORMS` from its fields (``time``,
+    ``sender``, ``dir`` as printed, ``unum``, ``team``, ``message``): what the server sends."""
+    return "(hear " + HEAR_FORMS[form][1].format_map(fields) + ")"
 
 
 _D = r"(-?\d+(?:\.\d+)?)"

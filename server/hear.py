@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from protocol.messages import hear_text
 from server.see_math import DEG2RAD, normalize_angle, rad2ideg, rad2ideg_round
 
 _COACH_NAMES = {"online_coach_left": "l", "online_coach_right": "r"}
@@ -51,7 +52,7 @@ def _dgram(text: str) -> bytes:
 
 def referee(world: Any, msg: str) -> list[tuple[Any, bytes]]:
     """``(hear T referee MSG)`` for every enabled player."""
-    data = _dgram("(hear %d referee %s)" % (world.time, msg))
+    data = _dgram(hear_text("named", time=world.time, sender="referee", message=msg))
     return [(p, data) for p in world.players if p.enabled]
 
 
@@ -70,11 +71,13 @@ def _coach_lines(world: Any, p: Any) -> list[str]:
         side = _COACH_NAMES.get(name)
         if side is not None and text.startswith("("):
             if side == p.side:  # CLang goes to the coach's own team only
-                out.append("(hear %d %s %s)" % (t, name, text))
+                out.append(hear_text("named", time=t, sender=name, message=text))
         elif p.version >= 7.0:
-            out.append('(hear %d %s "%s")' % (t, "coach" if side is None else name, text))
+            out.append(hear_text("named_quoted", time=t, sender="coach" if side is None else name,
+                                 message=text))
         else:
-            out.append("(hear %d %s %s)" % (t, "referee" if side is None else name, text))
+            out.append(hear_text("named", time=t, sender="referee" if side is None else name,
+                                 message=text))
     return out
 
 
@@ -113,13 +116,14 @@ def _listen_v8(world: Any, p: Any, heard: list[tuple[Any, str]], out: list[str])
             if full_on:
                 d = rad2ideg(_direction(p, s))
                 if ours:
-                    out.append('(hear %d %d our %d "%s")' % (t, d, s.unum, text))
+                    out.append(hear_text("our", time=t, dir=d, unum=s.unum, message=text))
                     p.hear_cap_our -= decay
                 else:
-                    out.append('(hear %d %d opp "%s")' % (t, d, text))
+                    out.append(hear_text("opp", time=t, dir=d, message=text))
                     p.hear_cap_opp -= decay
         elif part_on:
-            out.append("(hear %d our %d)" % (t, s.unum) if ours else "(hear %d opp)" % t)
+            out.append(hear_text("our_short", time=t, unum=s.unum) if ours
+                       else hear_text("opp_short", time=t))
 
 
 def _listen_old(world: Any, p: Any, heard: list[tuple[Any, str]], out: list[str]) -> None:
@@ -131,9 +135,9 @@ def _listen_old(world: Any, p: Any, heard: list[tuple[Any, str]], out: list[str]
             continue
         a = _direction(p, s)
         if p.version >= 7.0:
-            out.append('(hear %d %d "%s")' % (t, rad2ideg_round(a), text))
+            out.append(hear_text("player_quoted", time=t, dir=rad2ideg_round(a), message=text))
         else:
-            out.append("(hear %d %d %s)" % (t, rad2ideg(a), text))
+            out.append(hear_text("player", time=t, dir=rad2ideg(a), message=text))
         if ours:
             p.hear_cap_our -= decay
         else:
@@ -156,8 +160,8 @@ def deliver(world: Any) -> list[tuple[Any, bytes]]:
         new = p.version >= 7.0
         for s, text in says:
             if s is p:
-                lines.append('(hear %d self "%s")' % (world.time, text) if new
-                             else "(hear %d self %s)" % (world.time, text))
+                lines.append(hear_text("named_quoted" if new else "named", time=world.time,
+                                       sender="self", message=text))
         heard = []
         for s, text in says:
             if s is p or not s.enabled or not _in_range(p, s, cut2):

@@ -26,6 +26,8 @@ import math
 import re
 from typing import TYPE_CHECKING, Iterable
 
+from protocol.landmarks import PITCH_LENGTH
+from protocol.messages import hear_text
 from protocol.sexp import fmt_num
 from server.game_control import (ball_pos_info, kick_off, move_player, place_ball, set_play_mode,
                                  substitute)
@@ -93,15 +95,20 @@ def _changed_players(world: "World", side: str) -> list[bytes]:
             for p in world.players if p.version > 0 and p.type_id != 0]
 
 
+_GOALS = "((g r) {0} 0) ((g l) {1} 0)".format(fmt_num(PITCH_LENGTH / 2), fmt_num(-PITCH_LENGTH / 2))
+"""The goals as both coaches see them (centres of the goal lines; v7+ names)."""
+_GOALS_LONG = _GOALS.replace("(g ", "(goal ")
+
+
 def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) -> str:
     """Goals, ball and players as both coaches see them (rcssserver ``src/visualsendercoach.cpp``),
     without the header."""
     b = world.ball
     g = fmt_num
     if version >= 7:
-        parts = [f"((g r) 52.5 0) ((g l) -52.5 0) ((b) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
+        parts = [f"{_GOALS} ((b) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
     else:
-        parts = [f"((goal r) 52.5 0) ((goal l) -52.5 0) ((ball) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
+        parts = [f"{_GOALS_LONG} ((ball) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
     for p in world.on_pitch:
         body = round(p.angle_body * RAD2DEG)  # Rad2IDegRound (visualsendercoach.cpp)
         neck = round(p.angle_neck * RAD2DEG)
@@ -268,7 +275,7 @@ class Trainer(_Session):
         return f"(ok change_player_type {team} {unum} {tid})"
 
     def hear_referee(self, world: "World", msg: str) -> bytes | None:
-        return _msg(f"(hear referee {world.time} {msg})") if self.ear else None
+        return _msg(hear_text("referee_first", time=world.time, message=msg)) if self.ear else None
 
     def hear_player(self, world: "World", p: "Player", msg: str) -> bytes | None:
         if not self.ear:
@@ -282,7 +289,7 @@ class Trainer(_Session):
         if not self.ear:
             return None
         if self.version >= 7:
-            return _msg(f'(hear {world.time} {name} "{msg}")')
+            return _msg(hear_text("named_quoted", time=world.time, sender=name, message=msg))
         return _msg(f"(hear {name} {world.time} {msg})")
 
 
@@ -433,7 +440,7 @@ class OnlineCoach(_Session):
         return [_msg("(error unknown_command)")]
 
     def hear_referee(self, world: "World", msg: str) -> bytes:
-        return _msg(f"(hear {world.time} referee {msg})")
+        return _msg(hear_text("named", time=world.time, sender="referee", message=msg))
 
     def hear_player(self, world: "World", p: "Player", msg: str) -> bytes:
         if self.version >= 7:
