@@ -17,7 +17,9 @@ capacity and ``t``/``k`` (tackling / kicked), v14+ also ``f`` (foul charged) and
 (cards), v18+ ``change_focus`` and each player's focus point.  ``pmode`` reads
 ``goalie_catch_ball_l/r`` while a goalie holds the ball in a free kick.  v5-v7 use the old form
 ``(ball X Y VX VY)`` and ``(l_1 X Y VX VY BODY NECK STAMINA EFFORT RECOVERY)`` with values rounded
-to 0.001 (and rcssserver's bug of reporting the right team's score as the left's).
+to 0.001 (and rcssserver's bug of reporting the right team's score as the left's).  The v8+ form
+is ``protocol.fullstate``'s :class:`~protocol.fullstate.FullState`; the v5-v7 one, which no
+client reads any more, is written here.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from protocol.fullstate import FullState, FullStatePlayer
 from server.see_math import RAD2DEG, quantize, rad2ideg_round
 
 _Q3 = float.fromhex("0x1.0624de0000000p-10")  # the C++ float constant .001f, as a double
@@ -49,41 +52,29 @@ def _arm_target(p: Any) -> tuple[float, float]:
     return math.sqrt(rx * rx + ry * ry), (math.atan2(ry, rx) if (rx or ry) else 0.0)
 
 
-def _state(v: float, q: Any) -> str:
-    out = ""
+def _flags(v: float, q: Any) -> tuple[str, ...]:
+    """``t`` tackling, ``k`` kicked, ``f`` foul charged (v14+), then the card (v14+)."""
+    out: tuple[str, ...] = ()
     if q.tackle_expires > 0:
-        out = " t"
+        out = ("t",)
     elif q.kicked:
-        out = " k"
+        out = ("k",)
     elif v >= 14.0 and q.foul_expires > 0:
-        out = " f"
+        out = ("f",)
     if v >= 14.0:
         if q.card == "red":
-            out += " r"
+            out += ("r",)
         elif q.card == "yellow":
-            out += " y"
+            out += ("y",)
     return out
 
 
-def _player_v8(v: float, q: Any) -> str:
-    if v >= 14.0:
-        ident = "%s %d%s %d" % (q.side, q.unum, " g" if q.goalie else "", q.type_id)
-    else:
-        ident = "%s %d %s" % (q.side, q.unum, "g" if q.goalie else str(q.type_id))
-    parts = [" ((p %s) %g %g %g %g %g %g" % (ident, q.x, q.y, q.vx, q.vy, q.angle_body * RAD2DEG,
-                                             q.angle_neck * RAD2DEG)]
-    if q.arm_expires > 0:
-        dist, head = _arm_target(q)
-        parts.append(" %g %g" % (dist, head))
-    if v >= 18.0:
-        parts.append(" (focus_point %g %g)" % (q.focus_dist, q.focus_dir))
-    if v >= 13.0:
-        parts.append(" (stamina %g %g %g %g)" % (q.stamina, q.effort, q.recovery, q.capacity))
-        parts.append(_state(v, q))
-    else:
-        parts.append(" (stamina %g %g %g)" % (q.stamina, q.effort, q.recovery))
-    parts.append(")")
-    return "".join(parts)
+def _player_v8(v: float, q: Any) -> FullStatePlayer:
+    return FullStatePlayer(
+        q.side, q.unum, None if q.goalie and v < 14.0 else q.type_id, q.goalie, q.x, q.y, q.vx,
+        q.vy, q.angle_body * RAD2DEG, q.angle_neck * RAD2DEG,
+        (q.stamina, q.effort, q.recovery, q.capacity), _arm_target(q) if q.arm_expires > 0 else None,
+        (q.focus_dist, q.focus_dir), _flags(v, q) if v >= 13.0 else ())
 
 
 def _player_v5(q: Any) -> str:
@@ -99,29 +90,25 @@ def fullstate_message(world: Any, player: Any) -> bytes | None:
     v = player.version
     if v < 5.0:
         return None
-    out = ["(fullstate %d (pmode %s) (vmode %s %s)"
-           % (world.time, _pmode(world), player.view_quality, player.view_width)]
     b = world.ball
     if v >= 8.0:
         p = player
-        counts = [p.kick_count, p.dash_count, p.turn_count, p.catch_count, p.move_count,
-                  p.turn_neck_count, p.change_view_count, p.say_count]
-        if v >= 18.0:
-            counts.append(p.change_focus_count)
-        out.append(" (count %s)" % " ".join(str(c) for c in counts))
         dist, head = _arm_target(p)
-        out.append(" (arm (movable %d) (expires %d) (target %g %d) (count %d))"
-                   % (p.arm_movable, p.arm_expires, dist, rad2ideg_round(head), p.pointto_count))
         ours, theirs = world.score_l, world.score_r
         if p.side == "r":
             ours, theirs = theirs, ours
-        out.append(" (score %d %d)" % (ours, theirs))
-        out.append(" ((b) %g %g %g %g)" % (b.x, b.y, b.vx, b.vy))
-        out.extend(_player_v8(v, q) for q in world.players if q.enabled)
-    else:
-        out.append(" (score %d 0)" % (world.score_r if world.team_l else 0))
-        out.append(" (ball %g %g %g %g)" % (quantize(b.x, _Q3), quantize(b.y, _Q3),
-                                            quantize(b.vx, _Q3), quantize(b.vy, _Q3)))
-        out.extend(_player_v5(q) for q in world.players if q.enabled)
+        return FullState(
+            world.time, _pmode(world), p.view_quality, p.view_width,
+            (p.kick_count, p.dash_count, p.turn_count, p.catch_count, p.move_count,
+             p.turn_neck_count, p.change_view_count, p.say_count, p.change_focus_count),
+            (p.arm_movable, p.arm_expires, dist, rad2ideg_round(head), p.pointto_count),
+            (ours, theirs), (b.x, b.y, b.vx, b.vy),
+            [_player_v8(v, q) for q in world.players if q.enabled]).format(v)
+    out = ["(fullstate %d (pmode %s) (vmode %s %s)"
+           % (world.time, _pmode(world), player.view_quality, player.view_width)]
+    out.append(" (score %d 0)" % (world.score_r if world.team_l else 0))
+    out.append(" (ball %g %g %g %g)" % (quantize(b.x, _Q3), quantize(b.y, _Q3),
+                                        quantize(b.vx, _Q3), quantize(b.vy, _Q3)))
+    out.extend(_player_v5(q) for q in world.players if q.enabled)
     out.append(")\0")
     return "".join(out).encode("latin-1", "replace")
