@@ -82,7 +82,7 @@ def team_fields(world: "World") -> str:
 
 def show_message(world: "World", version: int) -> bytes:
     """The monitor ``show`` datagram of the current cycle."""
-    return show(world).format(version)
+    return show(world).format(5 if version >= 5 else 4 if version >= 4 else 3)  # layouts by version
 
 
 def board_message(world: "World", text: str) -> bytes:
