@@ -87,10 +87,7 @@ def main() -> int:
     p.add_argument("--seconds", type=float, default=20.0, help="measured window (default 20)")
     p.add_argument("--rounds", type=int, default=1)
     a = p.parse_args()
-    import ray
-    ray.init(num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=False,
-             object_store_memory=experiment.RAY_OBJECT_STORE, logging_level="warning",
-             _system_config=experiment.RAY_SYSTEM)
+    ray, _ = experiment.start_ray(argparse.Namespace(address=None, num_cpus=None))
     ratios = []
     try:
         with tempfile.TemporaryDirectory(prefix="bench-experiment-") as d:

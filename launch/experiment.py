@@ -165,11 +165,18 @@ def start_ray(a: argparse.Namespace):
         return ray, False
     if a.address:
         ray.init(address=a.address, logging_level="warning", log_to_driver=False)
-    else:
-        ray.init(num_cpus=a.num_cpus, include_dashboard=False, logging_level="warning",
-                 object_store_memory=RAY_OBJECT_STORE, log_to_driver=False,
-                 _system_config=RAY_SYSTEM)
-    return ray, True
+        return ray, True
+    for attempt in (1, 2):
+        try:
+            ray.init(num_cpus=a.num_cpus, include_dashboard=False, logging_level="warning",
+                     object_store_memory=RAY_OBJECT_STORE, log_to_driver=False,
+                     _system_config=RAY_SYSTEM)
+            return ray, True
+        except Exception as e:  # Ray waits 30 s for its raylet: too short on a loaded machine
+            ray.shutdown()
+            if attempt == 2:
+                raise
+            print(f"experiment: Ray did not start ({e}); trying once more", flush=True)
 
 
 def node_cpus(ray) -> float:
