@@ -124,8 +124,9 @@ class Server:
         return False
 
     def _known(self, ep: Endpoint, data: bytes, addr) -> bool:
-        """A datagram to a well-known port from an accepted client (spec 1.1): a client of
-        the dedicated-socket protocol is told to use its own; True if ``addr`` was known."""
+        """A datagram to a well-known port from an accepted client (rcssserver
+        ``src/remoteclient.cpp``): a client of the dedicated-socket protocol is told to use
+        its own; True if ``addr`` was known."""
         s = ep.sessions.get(addr)
         if s is None:
             return False

@@ -18,7 +18,7 @@ Conventions (those of rcssserver, ``src/object.h``, ``src/utility.h``):
   unconnected slot has ``version == 0`` and ``enabled == False`` and sits at its parking spot
   (-3*unum, -37) left / (+3*unum, -37) right.
 
-Ownership: the server's core modules (physics, actions, commands, the cycle in app) mutate this
+Ownership: the server's core modules (physics, actions, commands, the cycle in core) mutate this
 state; sensors (see/hear/fullstate), trainer, monitor and referees read it.  Fields below marked
 "pending" hold commands received this cycle that the next step applies.
 """
