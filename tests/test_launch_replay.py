@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import itertools
 import re
+from concurrent.futures import ThreadPoolExecutor
 import subprocess
 import sys
 from pathlib import Path
@@ -84,8 +85,11 @@ def test_episodes_and_sim_hours_end_the_same_seeded_run_identically(tmp_path):
     # (all-zero weights: ties broken by the same seeded draws) on the same seed
     assert any(np.any(_weights(a / "weights" / f"keeper-{i}.w")["weights"] != 0) for i in (1, 2, 3))
     frozen, untrained = tmp_path / "frozen", tmp_path / "untrained"
-    _launch(frozen, "--episodes", "8", "--no-learn", "--load-weights", str(a / "weights"))
-    _launch(untrained, "--episodes", "8", "--no-learn")
+    with ThreadPoolExecutor(2) as pool:
+        for f in [pool.submit(_launch, frozen, "--episodes", "8", "--no-learn", "--load-weights",
+                              str(a / "weights")),
+                  pool.submit(_launch, untrained, "--episodes", "8", "--no-learn")]:
+            f.result()
     games = [read_kwy(r / "keepaway.kwy") for r in (frozen, untrained)]
     assert [g.episodes for g in games] == [8, 8]
     assert list(games[0].durations) != list(games[1].durations)
