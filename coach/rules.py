@@ -55,8 +55,9 @@ PROFILES = tuple(KEEPAWAY_RULES)
 
 PARTS_2005 = ("referee", "dash", "defaults", "ballstuck", "noise")
 """The 2005 profile's differences from rcssserver 19, each selectable alone to measure it:
-``--rules 2005:referee`` (9.4.5's keepaway referee), ``dash`` (negative dashes), ``defaults``
-(9.4.5's parameter values), ``ballstuck`` (no ball-stuck referee), ``noise`` (square noise);
+``--rules 2005:referee`` (9.4.5's keepaway referee: possession and turnover), ``dash``
+(negative dashes), ``defaults`` (9.4.5's parameter values and stamina model: no capacity, so no
+recovery at the reset either), ``ballstuck`` (no ball-stuck referee), ``noise`` (square noise);
 several as ``2005:dash,noise``.  ``2005`` is all of them (server.rules holds what each sets)."""
 
 
@@ -80,8 +81,16 @@ def rules_name(name: str) -> str:
 
 
 def keepaway_rules(name: str) -> KeepawayRules:
-    """The keepaway referee of a rules name: 9.4.5's if it selects the ``referee`` part."""
-    return RULES_2005 if "referee" in rules_parts(name) else RULES_19
+    """The keepaway referee of a rules name: 9.4.5's possession test and turnover time with the
+    ``referee`` part; no recovery at the reset with the ``defaults`` part, which takes away
+    rcssserver 19's stamina capacity (only the reset refills it: without it, a game under 19's
+    values would run its players out of stamina)."""
+    parts = rules_parts(name)
+    base = RULES_2005 if "referee" in parts else RULES_19
+    recover = "defaults" not in parts
+    if recover == base.recover_at_reset:
+        return base
+    return KeepawayRules(base.turnover_time, base.possession, recover)
 
 TURNOVER_TIME = RULES_19.turnover_time
 """rcssserver 19's count of taker cycles after which the episode ends ``t``."""

@@ -49,6 +49,10 @@ def test_each_part_of_2005_alone():
     """``2005:PART`` selects one difference; all parts together are the 2005 profile."""
     ref = server_rules("2005:referee")
     assert (ref.keepaway.turnover_time, ref.params, ref.square_noise) == (5, {}, False)
+    # with rcssserver 19's stamina capacity the reset still recovers (it refills the capacity)
+    assert ref.keepaway.possession == "kickable_margin" and ref.keepaway.recover_at_reset
+    assert not server_rules("2005:defaults").keepaway.recover_at_reset
+    assert server_rules("2005:defaults").keepaway.turnover_time == 4
     noise = server_rules("2005:noise")
     assert (noise.keepaway.turnover_time, noise.params, noise.square_noise) == (4, {}, True)
     assert server_rules("2005:dash").params == {"server::min_dash_power": "-100"}
