@@ -6,6 +6,7 @@ STAMP   := $(VENV)/.installed
 EPISODES ?=
 HOURS    ?=
 DURATION ?= 1800
+RULES    ?= 2005
 
 .PHONY: install test run-3v2 bench soak clean
 
@@ -22,8 +23,9 @@ install: $(STAMP)
 test: $(STAMP)
 	$(VPY) -m pytest tests
 
+# the paper's server (rcssserver 9.4.5; docs/rules-2005.md): closer to its figures than 19's
 run-3v2: $(STAMP)
-	$(VPY) -m launch --keepers 3 --takers 2 --field 20 \
+	$(VPY) -m launch --keepers 3 --takers 2 --field 20 --rules $(RULES) \
 	  $(if $(EPISODES),--episodes $(EPISODES)) $(if $(HOURS),--sim-hours $(HOURS))
 
 bench: $(STAMP)
