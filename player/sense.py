@@ -58,33 +58,35 @@ def parse_see(msg: str) -> See | None:
             return None
         time, objects = read
     flags: list = []
+    add_flag = flags.append
     players: list = []
     ball = None
     flag_at = _FLAG_KEYS.get
     for o in objects:
-        if o.v1 is None:
+        v1 = o.v1
+        if v1 is None:
             continue
-        c = o.key[0]
+        pos = flag_at(o.key)
         try:
-            if c == "f" or c == "g":
-                pos = flag_at(o.key)
-                if pos is not None:
-                    flags.append((pos, float(o.v0), float(o.v1)))
-            elif c == "p":
+            if pos is not None:  # most objects are flags and goals
+                add_flag((pos, float(o.v0), float(v1)))
+                continue
+            c = o.key[0]
+            if c == "p":
                 team, unum = o.player()
                 v = _numbers(o) if unum else ()
                 full = len(v) >= 2
-                players.append(SeenPlayer(team, unum, float(o.v0), float(o.v1),
+                players.append(SeenPlayer(team, unum, float(o.v0), float(v1),
                                           v[0] if full else None, v[1] if full else None,
                                           v[2] if len(v) >= 3 else None, False))
             elif c == "P":
-                players.append(SeenPlayer(None, 0, float(o.v0), float(o.v1), None, None, None,
+                players.append(SeenPlayer(None, 0, float(o.v0), float(v1), None, None, None,
                                           True))
             elif c == "b" or c == "B":
                 v = _numbers(o)
                 full = len(v) >= 2
-                ball = (float(o.v0), float(o.v1), v[0] if full else None,
-                        v[1] if full else None, c == "B")
+                ball = (float(o.v0), float(v1), v[0] if full else None, v[1] if full else None,
+                        c == "B")
         except ValueError:  # a malformed value: the object is dropped
             continue
     return See(time, flags, ball, players)

@@ -29,6 +29,7 @@ Names per client version: :func:`landmark_name` and :func:`player_name` (short n
 
 from __future__ import annotations
 
+import re
 from typing import Annotated, Iterable
 
 import msgspec
@@ -288,6 +289,8 @@ def _json_table() -> bytes:
 
 
 _TO_JSON = _json_table()
+_NEGATIVE_ZERO = re.compile(rb",-0(?=[,\]]|\Z)")
+"""A ``-0`` value in the JSON body (JSON reads ``-0`` as the integer 0, ``-0.0`` keeps the sign)."""
 _DECODE_SEE = msgspec.json.Decoder(See).decode
 _DECODE_GLOBAL = msgspec.json.Decoder(SeeGlobal).decode
 
@@ -311,10 +314,8 @@ def _fast(data: bytes, head: bytes, decode, tail: bytes, signed_zero: bool = Fal
     body = data[sp + 3:end - 2].translate(_TO_JSON).replace(b'",((', b'],["')
     if b"(" in body:
         return None  # a parenthesis inside a name, or nesting: not a see rcssserver writes
-    if signed_zero and b"-0" in body:  # twice: ",-0,-0," holds two, the first ends at the comma
-        body = body.replace(b",-0,", b",-0.0,").replace(b",-0,", b",-0.0,").replace(b",-0]", b",-0.0]")
-        if body[-3:] == b",-0":
-            body += b".0"
+    if signed_zero and b",-0" in body:
+        body = _NEGATIVE_ZERO.sub(b",-0.0", body)
     body = body.replace(b",k]", b',"k"]')
     if body[-2:] == b",k":
         body = body[:-1] + b'"k"'
