@@ -26,8 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from protocol.see import parse_see  # noqa: E402
 from protocol.sense_body import format_sense_body, parse_sense_body  # noqa: E402
 from protocol.sexp import parse  # noqa: E402
-
-CONF = Path("/work/shared/conformance")
+from tests.shared import CONFORMANCE as CONF  # noqa: E402
 
 
 def captured(prefix: bytes) -> list[bytes]:

@@ -1,6 +1,6 @@
 """The keepaway referee judges a real rcssserver 19 game into that server's own ``.kwy``.
 
-tests/data/keepaway_3v2_hand.rcg.xz is the game log of a run of the original keepaway players
+tests/data/conformance/keepaway_3v2_hand.rcg.xz is the game log of a run of the original keepaway players
 (hand-coded 3v2, 20 m x 20 m, synchronous) on rcssserver 19.0.0, and keepaway_3v2_hand.kwy the
 episode log its KeepawayRef wrote.  Each show line is the state the referee analysed in that
 cycle, except the cycle an episode ends in, which the log shows after the reset.  Fed the shows
@@ -15,16 +15,14 @@ profile with other values is one more row of PROFILES once the referee can be bu
 
 from __future__ import annotations
 
-import lzma
 import re
-from pathlib import Path
 
 import pytest
 
 from coach.rules import EpisodeJudge, KwyReader, Region, keepaway_rules
 from protocol.params import ServerParam
+from tests.shared import CONFORMANCE
 
-DATA = Path(__file__).resolve().parent / "data"
 PROFILES = {
     # name: (turnover cycles, taker radius m, capture)
     "rcssserver19": (4, 1.085, "keepaway_3v2_hand"),
@@ -37,7 +35,7 @@ _PLAYER = re.compile(r"\(\((l|r) (\d+)\) \d+ (0x[0-9a-f]+|\d+) (\S+) (\S+)")
 def _shows(capture: str) -> dict[int, tuple]:
     """time -> (ball (x, y), ball velocity, keepers [(x, y)], takers [(x, y)]): the enabled
     players only (state word non-zero), from the rcg v6 show lines."""
-    text = lzma.decompress((DATA / f"{capture}.rcg.xz").read_bytes()).decode("latin-1")
+    text = (CONFORMANCE / f"{capture}.rcg").read_text(encoding="latin-1")
     out = {}
     for line in text.splitlines():
         m = _SHOW.match(line)
@@ -65,7 +63,7 @@ def _judge(profile: str) -> EpisodeJudge:
 def test_referee_judges_the_real_game_into_the_real_kwy(profile):
     capture = PROFILES[profile][2]
     shows = _shows(capture)
-    kwy = KwyReader(DATA / f"{capture}.kwy")
+    kwy = KwyReader(CONFORMANCE / f"{capture}.kwy")
     kwy.poll(final=True)
     assert kwy.episodes == 10 and len(shows) > 800
     assert shows[kwy.starts[0] + 1][2] and len(shows[kwy.starts[0] + 1][3]) == 2

@@ -5,16 +5,13 @@ import re
 from pathlib import Path
 
 from protocol.landmarks import BY_NAME, FLAGS, GOALS, LINES
-from tests.shared import CONFORMANCE, SPEC as SPEC_DIR
+from tests.shared import CONFORMANCE
 
-SPEC = SPEC_DIR / "rcssserver-protocol.md"
+TABLE = Path(__file__).resolve().parent / "data" / "landmarks_rcssserver19.tsv"
 
 
-def test_flags_match_spec_table_in_order() -> None:
-    text = SPEC.read_text()
-    sec = text[text.index("## 6. Field geometry"):text.index("## 7. Play modes")]
-    rows = re.findall(r"^\| (\d+) \| `\(([^)]*)\)` \| `\(([^)]*)\)` \| (-?[\d.]+) \| (-?[\d.]+) \| (\d+) \|",
-                      sec, re.M)
+def test_flags_match_rcssserver_table_in_order() -> None:
+    rows = [line.split("\t") for line in TABLE.read_text().splitlines() if not line.startswith("#")]
     assert len(rows) == 55
     got = [(f.name, f.long_name, f.x, f.y, f.version) for f in FLAGS]
     assert got == [(s, l, float(x), float(y), int(v)) for _n, s, l, x, y, v in rows]

@@ -13,8 +13,6 @@ from launch.kwy import read_kwy
 from launch.watch import PALETTE
 from tests.shared import CONFORMANCE
 
-ROOT = CONFORMANCE.parents[1]
-
 
 def _watch(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "launch", "watch", *args], capture_output=True,
