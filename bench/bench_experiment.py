@@ -9,12 +9,15 @@ subprocess) on a local Ray started beforehand.  In each arm the rate is the simu
 logged per wall-clock second over ``--seconds`` once every trial of the arm has finished its
 first episode (start-up, the same in both arms, is left out); one after the other the total rate
 is the mean of the two trials' rates (the rate of running them back to back), at once it is the
-sum.  The arms alternate over ``--rounds``; the median ratio is printed.  Target: at least 0.9.
+sum.  A third arm runs both at once as plain subprocesses, to tell Ray's own cost from that of
+sharing the cores.  The arms alternate over ``--rounds``; the median ratio is printed.  Target:
+at least 0.9.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import signal
 import statistics
@@ -51,20 +54,31 @@ def _rate(ts: list[tr.Trial], seconds: float, alive) -> float:
     return (sum(tr.progress_of(t)[1] for t in ts) - c0) / (time.monotonic() - t0)
 
 
-def one_after_the_other(out: Path, seconds: float) -> float:
+def _plain(out: Path, seconds: float, together: bool) -> float:
+    """The trials as plain launcher subprocesses: one after the other (the mean of their rates,
+    the rate of running them back to back) or both at once (the sum)."""
+    ts = _trials(out)
+    groups = [ts] if together else [[t] for t in ts]
     rates = []
-    for t in _trials(out):
-        tr.clear(t.run_dir)
-        t.run_dir.mkdir(parents=True)
-        with PortLease() as lease, open(t.run_dir / "launch.log", "ab") as log:
-            p = subprocess.Popen(t.command(lease.port), stdout=log, stderr=subprocess.STDOUT,
-                                 cwd=tr.PROJECT_ROOT, start_new_session=True)
+    for group in groups:
+        with contextlib.ExitStack() as stack:
+            procs = []
+            for t in group:
+                tr.clear(t.run_dir)
+                t.run_dir.mkdir(parents=True)
+                lease = stack.enter_context(PortLease())
+                log = stack.enter_context(open(t.run_dir / "launch.log", "ab"))
+                procs.append(subprocess.Popen(t.command(lease.port), stdout=log,
+                                              stderr=subprocess.STDOUT, cwd=tr.PROJECT_ROOT,
+                                              start_new_session=True))
             try:
-                rates.append(_rate([t], seconds, lambda: p.poll() is None))
+                rates.append(_rate(group, seconds, lambda: all(p.poll() is None for p in procs)))
             finally:
-                os.killpg(p.pid, signal.SIGTERM)
-                p.wait(timeout=tr.STOP_GRACE + 5)
-    return statistics.mean(rates)
+                for p in procs:
+                    os.killpg(p.pid, signal.SIGTERM)
+                for p in procs:
+                    p.wait(timeout=tr.STOP_GRACE + 5)
+    return rates[0] if together else statistics.mean(rates)
 
 
 def at_once_on_ray(ray, out: Path, seconds: float) -> float:
@@ -92,15 +106,18 @@ def main() -> int:
     try:
         with tempfile.TemporaryDirectory(prefix="bench-experiment-") as d:
             for r in range(a.rounds):
-                arms = [("seq", lambda: one_after_the_other(Path(d) / "seq", a.seconds)),
-                        ("ray", lambda: at_once_on_ray(ray, Path(d) / "ray", a.seconds))]
+                arms = [("seq", lambda: _plain(Path(d) / "seq", a.seconds, False)),
+                        ("ray", lambda: at_once_on_ray(ray, Path(d) / "ray", a.seconds)),
+                        ("both", lambda: _plain(Path(d) / "both", a.seconds, True))]
                 if r % 2:
                     arms.reverse()
                 rate = {name: run() for name, run in arms}
                 ratios.append(rate["ray"] / rate["seq"])
                 print(f"bench_experiment: round {r + 1}: one after the other {rate['seq']:.0f} "
-                      f"cycles/s, two at once on Ray {rate['ray']:.0f} cycles/s, ratio "
-                      f"{ratios[-1]:.2f} (load {os.getloadavg()[0]:.1f})", flush=True)
+                      f"cycles/s, two at once on Ray {rate['ray']:.0f}, two at once without Ray "
+                      f"{rate['both']:.0f}; Ray / one after the other {ratios[-1]:.2f}, Ray / "
+                      f"at once without it {rate['ray'] / rate['both']:.2f} "
+                      f"(load {os.getloadavg()[0]:.1f})", flush=True)
     finally:
         ray.shutdown()
     print(f"bench_experiment: two 3v2 trials at once on Ray / one after the other: "
