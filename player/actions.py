@@ -7,7 +7,8 @@ The same object feeds the world model's prediction (what the commands will do) a
 from __future__ import annotations
 
 from player.geometry import polar
-from protocol.commands import Dash, Kick, Turn, TurnNeck, short_num
+from protocol.commands import short_num
+from protocol.sexp import tagged
 
 
 class Actions:
@@ -37,14 +38,15 @@ class Actions:
         self.kick_acc = polar(power * rate, body + direction)
 
     def encode(self) -> str:
+        # protocol.commands' Kick, Dash, Turn and TurnNeck, written without building them
         out = []
         if self.kick is not None:
-            out.append(Kick(*self.kick).wire(short_num))
+            out.append(tagged("kick", self.kick, short_num))
         elif self.dash is not None:
             p, d = self.dash
-            out.append(Dash(p, None if d == 0 else d).wire(short_num))
+            out.append(tagged("dash", (p, None if d == 0 else d), short_num))
         elif self.turn:
-            out.append(Turn(self.turn).wire(short_num))
+            out.append(tagged("turn", (self.turn,), short_num))
         if self.neck:
-            out.append(TurnNeck(self.neck).wire(short_num))
+            out.append(tagged("turn_neck", (self.neck,), short_num))
         return "".join(out)

@@ -162,9 +162,15 @@ def fmt_num(x: float | int) -> str:
 def tagged_text(struct, num=fmt_num) -> str:
     """``(TAG FIELD ...)`` of a tagged msgspec Struct: its fields in order, strings as they are,
     numbers written by ``num``, None left out (the shape of most commands and short replies)."""
-    out = [struct.__struct_config__.tag]
-    for name in struct.__struct_fields__:
-        v = getattr(struct, name)
+    return tagged(struct.__struct_config__.tag,
+                  [getattr(struct, name) for name in struct.__struct_fields__], num)
+
+
+def tagged(tag: str, values, num=fmt_num) -> str:
+    """``(TAG VALUE ...)``: strings as they are, numbers written by ``num``, None left out; what
+    :func:`tagged_text` writes, for a per-cycle writer that has the values without a struct."""
+    out = [tag]
+    for v in values:
         if v is not None:
             out.append(v if v.__class__ is str else num(v))
     return "(" + " ".join(out) + ")"
