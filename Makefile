@@ -23,7 +23,7 @@ install: $(STAMP)
 test: $(STAMP)
 	$(VPY) -m pytest tests
 
-# the paper's server (rcssserver 9.4.5; docs/rules-2005.md): closer to its figures than 19's
+# rcssserver 9.4.5's rules (docs/rules-2005.md): closer to the paper's figures than 19's
 run-3v2: $(STAMP)
 	$(VPY) -m launch --keepers 3 --takers 2 --field 20 --rules $(RULES) \
 	  $(if $(EPISODES),--episodes $(EPISODES)) $(if $(HOURS),--sim-hours $(HOURS))

@@ -84,7 +84,7 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--seed", type=int, help="base seed (default: drawn and recorded)")
     g.add_argument("--rules", type=rules_name, default=DEFAULT_PROFILE, metavar="RULES",
                    help="rules profile of the server and the referee: rcssserver19 (default), "
-                        "or 2005, rcssserver 9.4.5 as the paper's experiments ran on it, or "
+                        "or 2005, rcssserver 9.4.5 (the keepaway players' release server), or "
                         "some of its parts, e.g. 2005:referee,noise (docs/rules-2005.md)")
     g.add_argument("--referee", choices=("coach", "server"), default="coach",
                    help="who runs the episodes: our coach process over the trainer port "

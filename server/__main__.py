@@ -39,8 +39,8 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
                          "server::max_datagrams_per_second=N (1000); 0 = unlimited")
     ap.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
     ap.add_argument("--rules", type=rules_name, default=DEFAULT.name, metavar="RULES",
-                    help="rules profile: rcssserver19 (default) or 2005, rcssserver 9.4.5 as "
-                         "the keepaway paper ran it: its parameter defaults, keepaway referee, "
+                    help="rules profile: rcssserver19 (default) or 2005, rcssserver 9.4.5, "
+                         "the keepaway players' release server: its defaults, keepaway referee, "
                          "negative dashes, no ball-stuck referee, square noise; or some of "
                          "these, e.g. 2005:referee,noise (docs/rules-2005.md)")
     ap.add_argument("--seed", type=int, default=None, help="random seed (default: a fresh one)")

@@ -1,10 +1,10 @@
 """Rules profiles: which rcssserver the server plays as (``python -m server --rules NAME``).
 
-``rcssserver19`` (the default) is rcssserver 19 as the rest of the server follows it.  ``2005``
-is rcssserver 9.4.5, the server the keepaway paper's experiments ran on: its default values of
-the parameters that keepaway touches and that changed since, its keepaway referee
-(coach.rules.RULES_2005), no ball-stuck referee (9.4.5 has none), and its noise shapes (drawn
-in a square, not in a disc).  Every value is read from 9.4.5's source; docs/rules-2005.md gives
+``rcssserver19`` (the default) is rcssserver 19 as the rest of the server follows it.
+``2005`` is rcssserver 9.4.5, the server the keepaway players were released for (the paper's
+era): its default values of the parameters that keepaway touches and that changed since, its
+keepaway referee (coach.rules.RULES_2005), negative dashes, no ball-stuck referee (9.4.5 has
+none), and its noise shapes (drawn in a square, not in a disc).  Every value is read from 9.4.5's source; docs/rules-2005.md gives
 each with its file.
 
 The profile is our option, never a parameter: clients see only its parameter values, in
