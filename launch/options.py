@@ -14,12 +14,17 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from coach.rules import DEFAULT_PROFILE, rules_name
+from coach.rules import rules_name
 from protocol.params import THINK_TIMEOUT, valid_think_timeout
 
 KEEPER_POLICIES = ("learned", "handcoded", "handcoded-untuned", "hold", "random")
 """The keeper's built-in policies (player/policies/factory.py); ``module:Class`` is passed through."""
 TAKER_POLICIES = ("handcoded", "all-to-ball", "random")
+
+# Where the paper and today's server disagree the launcher plays as the paper did: rcssserver
+# 9.4.5's rules give every benchmark closer to the paper's figures (docs/rules-2005.md). The
+# server and the coach on their own default to rcssserver 19, which real clients expect.
+LAUNCH_PROFILE = "2005"
 
 LAUNCHER_SERVER_PARAMS = {
     "half_time": "-1",
@@ -82,10 +87,11 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     m.add_argument("--realtime", dest="synch", action="store_false",
                    help="real-time mode: 100 ms per cycle")
     g.add_argument("--seed", type=int, help="base seed (default: drawn and recorded)")
-    g.add_argument("--rules", type=rules_name, default=DEFAULT_PROFILE, metavar="RULES",
-                   help="rules profile of the server and the referee: rcssserver19 (default), "
-                        "or 2005, rcssserver 9.4.5 (the keepaway players' release server), or "
-                        "some of its parts, e.g. 2005:referee,noise (docs/rules-2005.md)")
+    g.add_argument("--rules", type=rules_name, default=LAUNCH_PROFILE, metavar="RULES",
+                   help="rules profile of the server and the referee: 2005 (default), "
+                        "rcssserver 9.4.5, the keepaway players' release server, closer to the "
+                        "paper's figures; rcssserver19; or some of 2005's parts, e.g. "
+                        "2005:referee,noise (docs/rules-2005.md)")
     g.add_argument("--referee", choices=("coach", "server"), default="coach",
                    help="who runs the episodes: our coach process over the trainer port "
                         "(default), or the server's built-in keepaway referee")
