@@ -8,7 +8,14 @@ from __future__ import annotations
 
 from player.geometry import polar
 from protocol.commands import short_num
-from protocol.sexp import tagged
+from protocol.sexp import tagged_format
+
+# protocol.commands' Kick, Dash, Turn and TurnNeck as written each cycle, without building them
+_KICK = tagged_format("kick", 2)
+_DASH = tagged_format("dash", 1)
+_DASH_DIR = tagged_format("dash", 2)
+_TURN = tagged_format("turn", 1)
+_NECK = tagged_format("turn_neck", 1)
 
 
 class Actions:
@@ -38,15 +45,16 @@ class Actions:
         self.kick_acc = polar(power * rate, body + direction)
 
     def encode(self) -> str:
-        # protocol.commands' Kick, Dash, Turn and TurnNeck, written without building them
-        out = []
         if self.kick is not None:
-            out.append(tagged("kick", self.kick, short_num))
+            p, d = self.kick
+            out = _KICK % (short_num(p), short_num(d))
         elif self.dash is not None:
             p, d = self.dash
-            out.append(tagged("dash", (p, None if d == 0 else d), short_num))
+            out = _DASH % short_num(p) if d == 0 else _DASH_DIR % (short_num(p), short_num(d))
         elif self.turn:
-            out.append(tagged("turn", (self.turn,), short_num))
+            out = _TURN % short_num(self.turn)
+        else:
+            out = ""
         if self.neck:
-            out.append(tagged("turn_neck", (self.neck,), short_num))
-        return "".join(out)
+            out += _NECK % short_num(self.neck)
+        return out

@@ -136,11 +136,9 @@ class SenseBody(NamedTuple):
     ball_collision: bool  # (collision (ball)) since the previous sense_body (v12+)
 
 
-_READ = ("speed", "speed_dir", "head_angle", "kick", "effort", "collision")
-"""The sense_body fields the player reads."""
+_READ = ("effort", "speed", "speed_dir", "head_angle", "kick", "collision")
+"""The sense_body fields the player reads, in message order (the matcher's cheapest)."""
 _MATCH = SenseBodyMatcher(_READ).match
-_picked: list = [None, ()]
-"""The last layout's field names and where the fields of _READ stand in them (None: absent)."""
 
 
 def parse_sense_body(msg: str) -> SenseBody | None:
@@ -148,17 +146,11 @@ def parse_sense_body(msg: str) -> SenseBody | None:
     hit = _MATCH(msg)
     if hit is None:
         return _read_items(msg)
-    names, texts = hit
-    if names is not _picked[0]:
-        at = {n: i for i, n in enumerate(names)}
-        _picked[:] = names, tuple(at.get(n) for n in _READ)
-    speed, sdir, head, kick, effort, coll = _picked[1]
+    t, effort, speed, sdir, head, kick, coll = hit
     try:
-        return SenseBody(int(texts[0]), float(texts[speed]),
-                         0.0 if sdir is None else float(texts[sdir]),
-                         0.0 if head is None else float(texts[head]), int(texts[kick]),
-                         float(texts[effort]),
-                         coll is not None and texts[coll].startswith("(ball)"))
+        return SenseBody(int(t), float(speed), 0.0 if sdir is None else float(sdir),
+                         0.0 if head is None else float(head), int(kick), float(effort),
+                         coll is not None and coll.startswith("(ball)"))
     except ValueError:
         return None
 

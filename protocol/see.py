@@ -43,6 +43,12 @@ __all__ = ["See", "SeenObject", "parse_see", "format_see", "landmark_name", "pla
 _Num = int | float | str | None
 
 
+_PLAYER_OF: dict[str, tuple[str | None, int]] = {}
+"""(team, unum) by seen-player key, as :meth:`SeenObject.player` decodes them."""
+_PLAYER_OF_MAX = 4096
+"""Keys remembered at most (a game has a few dozen; odd input cannot grow it without end)."""
+
+
 class SeenObject(msgspec.Struct, array_like=True, gc=False):
     """One object of a see message: wire name ``key`` and up to eight raw values ``v0..v7``.
 
@@ -103,10 +109,16 @@ class SeenObject(msgspec.Struct, array_like=True, gc=False):
         return self.player()[1]
 
     def player(self) -> tuple[str | None, int]:
-        """(team, unum) of a player, decoding the name once (per-cycle readers want both)."""
-        team, rest = self._player_parts()
-        num = rest[1:].split(",", 1)[0]
-        return team, int(num) if num.isdigit() else 0
+        """(team, unum) of a player, decoding each name once (a game holds few; per-cycle readers
+        want both)."""
+        hit = _PLAYER_OF.get(self.key)
+        if hit is None:
+            team, rest = self._player_parts()
+            num = rest[1:].split(",", 1)[0]
+            hit = team, int(num) if num.isdigit() else 0
+            if len(_PLAYER_OF) < _PLAYER_OF_MAX:
+                _PLAYER_OF[self.key] = hit
+        return hit
 
     @property
     def goalie(self) -> bool:

@@ -116,27 +116,33 @@ def _layout(version: int) -> tuple[re.Pattern, str, tuple[str, ...]]:
     return pattern, "".join(fmt), names
 
 
+def _regex(templates, fields: tuple[str, ...] | None, names: list[str]) -> str:
+    """The regular expression of ``templates`` capturing ``fields`` (None: all), whose names it
+    appends to ``names`` in order; other fields are matched without capture."""
+    out = []
+    for tmpl in templates:
+        pos = 0
+        for m in _FIELD.finditer(tmpl):
+            out.append(re.escape(tmpl[pos:m.start()]))
+            name = m.group(1)
+            group = _GROUP.get(name, r"[^ ()]+")
+            if fields is None or name in fields:
+                names.append(name)
+                out.append("(%s)" % group)
+            else:
+                out.append("(?:%s)" % group)
+            pos = m.end()
+        out.append(re.escape(tmpl[pos:]))
+    return "".join(out)
+
+
 @lru_cache(maxsize=None)
 def _pattern(version: int, fields: tuple[str, ...] | None) -> tuple[re.Pattern, tuple[str, ...]]:
     """The parse pattern of one version capturing the time and ``fields`` (None: all), and the
     names it captures in order.  Fewer groups match faster."""
     names: list[str] = []
-    regex = [r"\(sense_body (-?\d+)"]
-    for tmpl in _templates(version):
-        pos = 0
-        for m in _FIELD.finditer(tmpl):
-            regex.append(re.escape(tmpl[pos:m.start()]))
-            name = m.group(1)
-            group = _GROUP.get(name, r"[^ ()]+")
-            if fields is None or name in fields:
-                names.append(name)
-                regex.append("(%s)" % group)
-            else:
-                regex.append("(?:%s)" % group)
-            pos = m.end()
-        regex.append(re.escape(tmpl[pos:]))
-    regex.append(r"\)\x00?\Z")
-    return re.compile("".join(regex)), ("time", *names)
+    regex = r"\(sense_body (-?\d+)" + _regex(_templates(version), fields, names) + r"\)\x00?\Z"
+    return re.compile(regex), ("time", *names)
 
 
 def sense_body_format(version: int, tail_from: str | None = None
@@ -166,35 +172,65 @@ _LAYOUT_VERSIONS = (18, 14, 13, 12, 8, 7, 6, 5, 1)
 """One version per distinct layout, newest first (for detection; v19's is v18's)."""
 
 
+@lru_cache(maxsize=None)
+def _reader(version: int, fields: tuple[str, ...]) -> tuple[re.Pattern, tuple[int, ...] | None]:
+    """A fast reader of ``fields`` in one version's layout: one pattern that matches the items of
+    the head up to its last wanted one (wanted items with at most ``_HEAD_GAP`` others between
+    them) and then skips to each later wanted item (greedily, backtracking from the end, which is
+    near), capturing the time and the wanted fields; and the order that puts the captured texts in
+    ``("time", *fields)`` order with None for the fields this layout lacks (None: already so)."""
+    templates = _templates(version)
+    wanted = [i for i, t in enumerate(templates) if any(f in fields for f in _FIELD.findall(t))]
+    last = -1
+    for i in wanted:
+        if last >= 0 and i - last > _HEAD_GAP + 1:
+            break
+        last = i
+    names: list[str] = ["time"]
+    parts = [r"\(sense_body (-?\d+)" + _regex(templates[:last + 1], fields, names)]
+    parts += [_regex((templates[i],), fields, names) for i in wanted if i > last]
+    pattern = re.compile(r"[^\0]*".join(parts))
+    want = ("time", *fields)
+    order = None if tuple(names) == want else tuple(
+        names.index(f) if f in names else -1 for f in want)
+    return pattern, order
+
+
+_HEAD_GAP = 2
+"""Unwanted items a reader's pattern matches item by item before it skips to the next wanted."""
+
+
 class SenseBodyMatcher:
-    """Matches sense_bodies of any layout, capturing the time and ``fields`` (None: all; a
-    field a layout lacks is left out): the fast path of readers that convert only some fields.
-    The layout found last is tried first, as a client's sense_bodies all share one."""
+    """Reads the time and ``fields`` of sense_bodies of any layout: the fast path of readers that
+    convert only some fields.  The head of the message is matched item by item, later wanted
+    items are found by their tag, the rest is not looked at (so not validated).  The layout
+    found last is tried first, as a client's sense_bodies all share one.  Fields given in
+    message order cost least."""
 
     __slots__ = ("fields", "_last")
 
-    def __init__(self, fields: tuple[str, ...] | None = None) -> None:
-        self.fields = fields
-        self._last = _pattern(_LAYOUT_VERSIONS[0], fields)
+    def __init__(self, fields: tuple[str, ...]) -> None:
+        self.fields = tuple(fields)
+        self._last = _reader(_LAYOUT_VERSIONS[0], self.fields)
 
-    def match(self, text: str) -> tuple[tuple[str, ...], tuple[str, ...]] | None:
-        """(names, texts) of the captured fields, the same ``names`` object for each layout;
-        None if ``text`` is no version's sense_body."""
-        pattern, names = self._last
+    def match(self, text: str) -> tuple[str | None, ...] | None:
+        """The texts of the time and of ``fields`` in that order (None: a field this layout
+        lacks); None if ``text`` is no version's sense_body."""
+        pattern, order = self._last
         m = pattern.match(text)
         if m is None:
             for v in _LAYOUT_VERSIONS:
-                pattern, names = _pattern(v, self.fields)
+                pattern, order = reader = _reader(v, self.fields)
                 m = pattern.match(text)
                 if m is not None:
-                    self._last = pattern, names
+                    self._last = reader
                     break
             else:
                 return None
-        return names, m.groups()
-
-
-_ANY = SenseBodyMatcher()
+        if order is None:
+            return m.groups()
+        out = m.groups()
+        return tuple(None if i < 0 else out[i] for i in order)
 
 
 def parse_sense_body(data: bytes, version: int | None = None) -> SenseBody:
@@ -204,12 +240,13 @@ def parse_sense_body(data: bytes, version: int | None = None) -> SenseBody:
         text = data.decode("ascii")
     except UnicodeDecodeError:
         raise ProtocolError("non-ASCII sense_body", 0) from None
-    if version is None:
-        hit = _ANY.match(text)
-    else:
-        pattern, names = _pattern(version, None)
+    hit = None
+    for v in (_LAYOUT_VERSIONS if version is None else (version,)):
+        pattern, names = _pattern(v, None)
         m = pattern.match(text)
-        hit = None if m is None else (names, m.groups())
+        if m is not None:
+            hit = names, m.groups()
+            break
     if hit is None:
         raise ProtocolError(f"not a {'v%d ' % version if version else ''}sense_body", 0)
     try:  # msgspec converts the number texts to the field types in C

@@ -176,6 +176,12 @@ def tagged(tag: str, values, num=fmt_num) -> str:
     return "(" + " ".join(out) + ")"
 
 
+def tagged_format(tag: str, n: int) -> str:
+    """The %-format of :func:`tagged`'s ``(TAG VALUE ...)`` with ``n`` values given as texts, for
+    per-cycle writers that write their numbers themselves."""
+    return "(" + " ".join([tag] + ["%s"] * n) + ")"
+
+
 def _enc(expr, out: list[str]) -> None:
     if isinstance(expr, list):
         out.append("(")

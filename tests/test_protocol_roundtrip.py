@@ -5,7 +5,8 @@ from hypothesis import given, settings, strategies as st
 from protocol.messages import ChangePlayerType, Error, InitReply, Ok, ScoreReply, parse_server_message
 from protocol.monitor import Show, ShowPlayer, parse_show
 from protocol.params import PLAYER_PARAMS, SERVER_PARAMS, PlayerParam, PlayerType, ServerParam
-from protocol.sense_body import ITEMS, SenseBody, format_sense_body, parse_sense_body
+from protocol.sense_body import (ITEMS, SenseBody, SenseBodyMatcher, format_sense_body,
+                                 parse_sense_body)
 from protocol.sexp import fmt_num
 
 _f = st.floats(-1e5, 1e5, allow_nan=False).map(lambda v: float(fmt_num(v)))
@@ -42,6 +43,31 @@ def test_sense_body(vs) -> None:
     version, sb = vs
     assert parse_sense_body(format_sense_body(sb, version), version) == sb
     assert parse_sense_body(format_sense_body(sb, version)) == sb  # layout detection
+
+
+_FIELDS = tuple(f for f in SenseBody.__struct_fields__ if f != "time")
+
+
+@settings(deadline=None)
+@given(_sense_body(), st.lists(st.sampled_from(_FIELDS), min_size=1, max_size=6, unique=True))
+def test_sense_body_matcher(vs, fields) -> None:
+    """The fast reader gives each asked field's text as written (None where the version has
+    none), whichever fields and in whatever order, for every version's layout."""
+    version, sb = vs
+    text = format_sense_body(sb, version).decode()
+    matcher = SenseBodyMatcher(tuple(fields))
+    for _ in range(2):  # the first call finds the layout, the second starts from it
+        hit = matcher.match(text)
+        assert hit is not None and int(hit[0]) == sb.time
+        for name, got in zip(fields, hit[1:]):
+            want = getattr(sb, name)
+            if want is None:
+                assert got is None, name
+            elif isinstance(want, str):
+                assert got == want, name
+            else:
+                assert type(want)(got) == want, name
+    assert matcher.match(text.replace("(sense_body", "(sense_bodx")) is None
 
 
 def _value(kind):
