@@ -73,7 +73,6 @@ class Client:
         self.deadline: float | None = None
         self.over = False
         self.cycles = 0
-        self.decide_time = 0.0
         self.on_connect: Callable[[], object] | None = None
         self.trace = open(trace, "w", buffering=1 << 16) if trace else None
         self.record = open(record, "w", buffering=1 << 16) if record else None
@@ -271,7 +270,6 @@ class Client:
             return
         cmd = ""
         if self.acted < wm.time:
-            t0 = time.thread_time()  # CPU time, not inflated by other processes
             try:
                 act = self.agent.decide()
             except _Stop:
@@ -279,7 +277,6 @@ class Client:
             except Exception as e:  # a bug in one decision must not end the game
                 log(f"{self.team} {wm.unum}: decision failed at {wm.time}: {e!r}")
                 act = Actions()
-            self.decide_time += time.thread_time() - t0
             self.over = getattr(self.agent, "finished", False)
             self.cycles += 1
             wm.note_commands(act.dash, act.turn, act.neck, act.kick_acc)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import time
 
 from player.cli import base_parser
 from player.client import Client, log, make_world
@@ -45,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
         policy.close()
         if client.cycles:
             log(f"keeper {wm.unum}: {client.cycles} cycles, {agent.decisions} ball decisions, "
-                f"{1e6 * client.decide_time / client.cycles:.0f} us/cycle deciding")
+                f"{1e6 * time.process_time() / client.cycles:.0f} us of CPU a cycle")
     return status
 
 
