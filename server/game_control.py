@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from protocol.landmarks import (GOAL_POST_RADIUS, PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH,
+from protocol.landmarks import (GOAL_DEPTH, GOAL_POST_RADIUS, PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH,
                                 PITCH_LENGTH, PITCH_MARGIN, PITCH_WIDTH)
 from server.physics import collisions
 from server.see_math import DEG2RAD
@@ -30,9 +30,6 @@ SET_PLAYS = frozenset((
 
 _HALF_L = PITCH_LENGTH * 0.5
 _HALF_W = PITCH_WIDTH * 0.5
-_GOAL_CHECK_DEPTH = 2.0
-"""The goal depth :func:`ball_pos_info` measures a goal with (not the 2.44 m of the drawn goal,
-``protocol.landmarks.GOAL_DEPTH``)."""
 
 
 def set_play_mode(world: "World", mode: str) -> None:
@@ -153,12 +150,15 @@ def call_foul(world: "World", side: str, x: float, y: float) -> None:
 
 
 def ball_pos_info(world: "World") -> str:
-    """``Stadium::ballPosInfo``: in_field, goal_l, goal_r or out_of_field."""
+    """``Stadium::ballPosInfo`` (rcssserver ``src/stadium.cpp``): in_field, goal_l, goal_r or
+    out_of_field.  A goal is the box ``ServerParam::GOAL_DEPTH`` (2.44 m) deep behind the goal
+    line, one ball size out, ``goal_width + goal_post_radius`` wide, edges included
+    (``RArea::inArea`` of ``src/object.h``, its bounds computed as there)."""
     sp = world.sp
     bx, by = world.ball.x, world.ball.y
     gy = (sp.goal_width + GOAL_POST_RADIUS) * 0.5
-    gx = (_HALF_L * 2 + _GOAL_CHECK_DEPTH) * 0.5 + sp.ball_size
-    if abs(by) <= gy and abs(abs(bx) - gx) <= _GOAL_CHECK_DEPTH * 0.5:
+    centre = (PITCH_LENGTH + GOAL_DEPTH) * 0.5 + sp.ball_size
+    if -gy <= by <= gy and centre - GOAL_DEPTH * 0.5 <= abs(bx) <= centre + GOAL_DEPTH * 0.5:
         return "goal_l" if bx < 0 else "goal_r"
     if abs(bx) > _HALF_L + sp.ball_size or abs(by) > _HALF_W + sp.ball_size:
         return "out_of_field"

@@ -279,3 +279,15 @@ def test_drop_ball_brings_players_back_into_the_field():
     assert (w.ball.x, w.ball.y) == (36.0 - 1e-10, -20.16 - 1e-10)
     drop_ball(w, -70.0, 5.0, referee=True)
     assert (w.ball.x, w.ball.y) == (-36.0 + 1e-10, 20.16 + 1e-10)
+
+
+@pytest.mark.parametrize("depth, where", [(0.0, "goal"), (2.2, "goal"), (2.44, "goal"),
+                                          (2.45, "out_of_field"), (-0.01, "in_field")])
+def test_check_ball_goal_is_the_drawn_goal_deep(trainer_world, depth, where):
+    """rcssserver's ballPosInfo measures a goal with ServerParam::GOAL_DEPTH (2.44 m) from one
+    ball size behind the goal line, on both sides, edges included."""
+    t, w = trainer_world
+    for sign, side in ((1.0, "r"), (-1.0, "l")):
+        w.ball.x, w.ball.y = sign * (52.5 + w.sp.ball_size + depth), 7.0
+        want = f"goal_{side}" if where == "goal" else where
+        assert run(t, w, "(check_ball)") == [f"(ok check_ball 0 {want})"]
