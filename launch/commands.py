@@ -84,7 +84,8 @@ def taker_argv(args: argparse.Namespace, unum: int) -> list[str]:
     return [sys.executable, "-m", "player.taker", "--host", client_host(args),
             "--port", str(args.port), "--keepers", str(args.keepers),
             "--takers", str(args.takers), "--field", f"{args.field:g}",
-            "--policy", args.taker_policy, "--seed", str(process_seed(args.seed, 200 + unum))]
+            "--policy", args.taker_policy, "--seed", str(process_seed(args.seed, 200 + unum)),
+            *args.taker_arg]
 
 
 def client_host(args: argparse.Namespace) -> str:

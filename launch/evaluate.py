@@ -30,9 +30,10 @@ from launch.options import read_run_config
 from protocol.params import THINK_TIMEOUT, valid_think_timeout
 
 TASK_KEYS = ("keepers", "takers", "field", "taker_policy", "synch", "referee", "server_arg",
-             "rules")
+             "rules", "taker_arg")
 """What must be the same in every evaluated run: the task itself (the server settings too)."""
-_TASK_DEFAULTS: dict[str, Any] = {"referee": "coach", "server_arg": [], "rules": DEFAULT_PROFILE}
+_TASK_DEFAULTS: dict[str, Any] = {"referee": "coach", "server_arg": [], "rules": DEFAULT_PROFILE,
+                                  "taker_arg": []}
 """Values of keys that config.toml files older than these keys do not hold."""
 
 
@@ -91,6 +92,7 @@ def _argv(cfg: dict[str, Any], keeper_arg: list[str], a: argparse.Namespace, see
         argv.append("--realtime")
     for s in t["server_arg"]:
         argv += ["--server-arg", s]
+    argv += [f"--taker-arg={k}" for k in t["taker_arg"]]
     if weights is not None:
         argv += ["--load-weights", str(weights), "--learner", cfg.get("learner", "sarsa")]
     return argv + [f"--keeper-arg={k}" for k in keeper_arg]

@@ -117,6 +117,8 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
                         "player::NAME=VALUE one (repeatable)")
     r.add_argument("--keeper-arg", action="append", default=[], metavar="ARG",
                    help="extra argument for every keeper, e.g. --keeper-arg=--alpha=0.1")
+    r.add_argument("--taker-arg", action="append", default=[], metavar="ARG",
+                   help="extra argument for every taker, e.g. --taker-arg=--version=9")
     r.add_argument("--quiet", action="store_true", help="no progress lines, only errors")
     r.add_argument("--progress-every", type=float, default=2.0, metavar="SECONDS")
 
@@ -162,6 +164,7 @@ def config_dict(args: argparse.Namespace, commands: dict[str, list[str]]) -> dic
         "load_weights": str(args.load_weights or ""),
         "freeze_keepers": list(args.freeze_keepers),
         "server_arg": list(args.server_arg), "keeper_arg": list(args.keeper_arg),
+        "taker_arg": list(args.taker_arg),
         "think_timeout": args.think_timeout,
     }
     return {"run": run, "commands": {k: v for k, v in commands.items()}}

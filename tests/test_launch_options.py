@@ -81,3 +81,24 @@ def test_think_timeout_reaches_the_server_and_missed_cycles_are_reported(tmp_pat
                    "A player disconnected : (keepers 2)\n"
                    "Someone missed a cycle (keepers 2, takers 1) at time 1235\n")
     assert missed_cycles(log) == (2, 1234)
+
+
+def test_taker_args_reach_every_taker_and_the_config(tmp_path):
+    """--taker-arg is to the takers what --keeper-arg is to the keepers (e.g. their protocol
+    version), and config.toml records it so that evaluate replays the same takers."""
+    from launch.options import config_dict
+
+    a = _args("--taker-arg=--version=9", "--keeper-arg=--version=9")
+    for u in (1, 2):
+        argv = commands.taker_argv(a, u)
+        assert argv[-1] == "--version=9" and argv.count("--version=9") == 1
+    assert commands.keeper_argv(a, tmp_path, 1)[-1] == "--version=9"
+    assert "--version=9" not in commands.taker_argv(_args("--keeper-arg=--version=9"), 1)
+    assert config_dict(a, {})["run"]["taker_arg"] == ["--version=9"]
+    from types import SimpleNamespace
+
+    from launch import evaluate
+    how = SimpleNamespace(episodes=10, port=7000, think_timeout=10.0)
+    replay = evaluate._argv(config_dict(a, {})["run"], [], how, 1, tmp_path, "hold", None)
+    assert "--taker-arg=--version=9" in replay
+    assert _args(*replay).taker_arg == ["--version=9"]
