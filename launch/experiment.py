@@ -24,6 +24,7 @@ from pathlib import Path
 from launch import trials as tr
 from launch.catalog import EXPERIMENTS, Condition, Experiment
 from launch.kwy import CYCLE_SECONDS, KwyLog
+from launch.options import LAUNCH_PROFILE
 from launch.progress import Progress, _hms
 
 CPUS_PER_PROCESS = 0.14
@@ -105,6 +106,8 @@ def _trial(exp: Experiment, c: Condition, j: int, a: argparse.Namespace, out: Pa
         argv += ["--load-weights", str(frozen_weights_dir(out, c, j)),
                  "--freeze-keepers", ",".join(map(str, c.frozen))]
     argv += a.launch_arg
+    if not any(x == "--rules" or x.startswith("--rules=") for x in argv):
+        argv += ["--rules", LAUNCH_PROFILE]  # written out, so a rerun keeps it if the default moves
     return tr.Trial(f"{c.key}/trial-{j}", c.key, j, run_dir, tuple(argv), episodes, hours,
                     c.processes, needs)
 

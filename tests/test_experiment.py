@@ -208,8 +208,12 @@ def test_every_experiment_gives_the_launcher_valid_trials(tmp_path):
         for t in trials:
             args = finish(run_parser().parse_args(t.command(6000)[3:]))
             assert args.sim_hours == exp.condition(t.condition).hours and args.seed
+            assert t.argv.count("--rules") == 1  # written out: a rerun keeps the profile
         assert len({t.run_dir for t in trials}) == len(trials)
     fig17 = experiment.trials_of(EXPERIMENTS["fig17"], experiment.parser().parse_args(
         ["fig17", "--only", "learn-1", "--trials", "1"]), tmp_path)
     assert [t.name for t in fig17] == ["learn-3/trial-1", "learn-1/trial-1"]
     assert fig17[1].needs == "learn-3/trial-1" and "--freeze-keepers" in fig17[1].argv
+    own = experiment.trials_of(EXPERIMENTS["fig12"], experiment.parser().parse_args(
+        ["fig12", "--trials", "1", "--launch-arg=--rules=rcssserver19"]), tmp_path)
+    assert all("--rules=rcssserver19" in t.argv and "--rules" not in t.argv for t in own)
