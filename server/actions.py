@@ -11,7 +11,9 @@ from __future__ import annotations
 
 from math import cos, pi, radians, sin, sqrt
 
+from protocol import replies
 from protocol.angles import normalize_angle, normalize_deg
+from protocol.messages import Error
 
 from . import see_timing
 from .physics import ball_kickable, collisions, th
@@ -330,7 +332,7 @@ def move(world: World, p: Player, x: float, y: float) -> str | None:
     if mode in ("before_kick_off", "goal_l", "goal_r"):
         if (mode == "before_kick_off" and world.sp.forbid_kick_off_offside
                 and x >= -p.ptype.player_size):
-            reply = "(warning moving_to_opponent_field)"
+            reply = replies.MOVING_TO_OPPONENT_FIELD.text()
         p.x = x * s
         p.y = y * s
         collisions(world)
@@ -341,7 +343,7 @@ def move(world: World, p: Player, x: float, y: float) -> str | None:
             p.y = y * s
             p.goalie_moves += 1
         else:
-            return "(error too_many_moves)"
+            return replies.TOO_MANY_MOVES.text()
     else:
         return None
     p.main_action = True
@@ -435,7 +437,7 @@ def ear(world: World, p: Player, on: bool, team: str | None, mode: str | None) -
     else:
         s = world.side_of(team)
         if s is None:
-            return f"(error no team with name {team})"
+            return Error(f"no team with name {team}").text()
         sides = (s,)
     partial = mode in (None, "partial", "p")
     complete = mode in (None, "complete", "c")

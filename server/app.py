@@ -21,6 +21,7 @@ import asyncio
 import sys
 from typing import Any
 
+from protocol import replies
 from protocol.params import THINK_TIMEOUT, PlayerParam, ServerParam
 
 from . import monitor, roster, trainer
@@ -31,8 +32,8 @@ from .network import Endpoint, Session, clip, open_session_socket, open_wellknow
 from .rules import DEFAULT as DEFAULT_RULES
 from .rules import ServerRules
 
-ONLY_INIT = b"(error only_init_allowed_on_init_port)\0"
-UNKNOWN = b"(error unknown_command)\0"
+ONLY_INIT = replies.ONLY_INIT_ALLOWED.format()
+UNKNOWN = replies.UNKNOWN_COMMAND.format()
 
 
 class Server:

@@ -11,13 +11,18 @@ After ``(bye)`` the player is disabled (``p.enabled`` False): the caller closes 
 from __future__ import annotations
 
 from protocol import commands as pc
+from protocol import replies
+from protocol.messages import Ok, ScoreReply
 
 from . import actions
 from .body import sense_body_message
 from .world import Player, World
 
-ILLEGAL = b"(error illegal_command_form)\0"
-NOT_NULL = b"(warning message_not_null_terminated)\0"
+ILLEGAL = replies.ILLEGAL_COMMAND_FORM.format()
+NOT_NULL = replies.NOT_NULL_TERMINATED.format()
+_OK_SYNCH_SEE = replies.OK_SYNCH_SEE.format()
+_OK_GAUSSIAN_SEE = replies.OK_GAUSSIAN_SEE.format()
+_COMPRESSION_UNSUPPORTED = replies.COMPRESSION_UNSUPPORTED.format()
 DONE = b"(done)\0"
 _CACHE: dict[bytes, tuple[tuple, bool]] = {}
 """Per datagram content: the (handler, command) pairs to run (commands with a handler and only
@@ -75,17 +80,17 @@ def _msg(text: str | None) -> bytes | None:
 
 def _score(world: World, p: Player, _c) -> bytes:
     our, their = (world.score_l, world.score_r) if p.side == "l" else (world.score_r, world.score_l)
-    return _msg(f"(score {world.time} {our} {their})")
+    return ScoreReply(world.time, our, their).format()
 
 
 def _synch_see(world: World, p: Player, _c) -> bytes:
     actions.set_synch_see(world, p)
-    return b"(ok synch_see)\0"
+    return _OK_SYNCH_SEE
 
 
 def _gaussian_see(world: World, p: Player, _c) -> bytes:
     p.gaussian_see = True
-    return b"(ok gaussian_see)\0"
+    return _OK_GAUSSIAN_SEE
 
 
 def _done(world: World, p: Player, _c) -> None:
@@ -137,8 +142,8 @@ _HANDLERS = {
     pc.GaussianSee: _gaussian_see,
     pc.Done: _done,
     pc.Bye: _bye,
-    pc.Compression: lambda w, p, c: b"(warning compression_unsupported)\0",
-    pc.Clang: lambda w, p, c: _msg(f"(ok clang (ver {c.min_ver} {c.max_ver}))"),
+    pc.Compression: lambda w, p, c: _COMPRESSION_UNSUPPORTED,
+    pc.Clang: lambda w, p, c: Ok("clang", f"(ver {c.min_ver} {c.max_ver})").format(),
 }
 
 

@@ -26,6 +26,8 @@ from __future__ import annotations
 import sys
 from typing import Any
 
+from protocol import replies
+from protocol.messages import Think
 from protocol.params import PlayerParam, ServerParam, generate_player_types
 
 from . import commands, hear, physics, see, see_timing
@@ -37,8 +39,8 @@ from .rules import DEFAULT as DEFAULT_RULES
 from .rules import ServerRules
 from .world import World
 
-THINK = b"(think)\0"
-TOO_LONG = b"(error illegal_command_form)\0"
+THINK = Think().format()
+TOO_LONG = replies.ILLEGAL_COMMAND_FORM.format()
 MAX_COMMAND = 8192
 """Longest command datagram executed (rcssserver's receive buffer); longer ones get TOO_LONG."""
 

@@ -29,6 +29,7 @@ from dataclasses import dataclass, fields
 from time import monotonic
 from typing import Iterable
 
+from protocol import replies
 from protocol.params import ParamError
 
 MAX_STRANGERS = 1024
@@ -36,7 +37,7 @@ MAX_STRANGERS = 1024
 QUIET = 1.0
 """Seconds without excess that end an episode of flooding (the next one is warned again)."""
 UNLIMITED = sys.maxsize
-REFUSED = b"(error too_many_clients_per_address)\0"
+REFUSED = replies.TOO_MANY_CLIENTS_PER_ADDRESS.format()
 _OVERFLOW = "(other addresses)"
 
 

@@ -19,12 +19,13 @@ from __future__ import annotations
 import re
 from typing import TYPE_CHECKING
 
+from protocol import replies
 from protocol.monitor import BoardMessage, Show, ShowPlayer
 from protocol.params import MONITOR_VERSION
 from server.see_math import RAD2DEG, quantize
-from server.game_control import (ball_pos_info, call_foul, drop_ball, kick_off, move_player,
+from server.game_control import (call_foul, drop_ball, kick_off, move_player,
                                  set_play_mode)
-from server.trainer import datagram_text, do_move
+from server.trainer import check_ball_reply, datagram_text, do_move
 from server.world import PLAY_MODE_ID
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -103,15 +104,15 @@ def accept_monitor(world: "World", data: bytes, n_monitors: int) -> tuple["Monit
     m = _DISPINIT.match(data.split(b"\0", 1)[0])
     version = 1
     if m is None:
-        return None, [b"(error illegal_command_form)\0"]
+        return None, [replies.ILLEGAL_COMMAND_FORM.format()]
     if m.group(1) is not None:
         version = int(float(m.group(1)))
     max_monitors = world.sp.max_monitors
     if 0 < max_monitors <= n_monitors:
-        return None, [b"(error no_more_monitor)\0"]
+        return None, [replies.NO_MORE_MONITOR.format()]
     if version not in MONITOR_VERSIONS:
         # Versions 1, 2 (binary structs) and -1 (JSON) are not implemented.
-        return None, [b"(error illegal_client_version)\0"]
+        return None, [replies.ILLEGAL_CLIENT_VERSION.format()]
     mon = Monitor(version)
     return mon, mon.init_messages(world)
 
@@ -142,7 +143,7 @@ class Monitor:
     def handle(self, world: "World", data: bytes) -> list[bytes]:
         """One datagram from the monitor (``Monitor::parseCommand``)."""
         text = datagram_text(data)[0].rstrip("\n")
-        err = [board_message(world, "(error illegal_command_form)")]
+        err = [board_message(world, replies.ILLEGAL_COMMAND_FORM.text())]
         if text == "(dispbye)":
             self.closed = True
             return []
@@ -172,7 +173,7 @@ class Monitor:
         if text.startswith("(compression"):
             if not _COMPRESSION.match(text):
                 return err
-            return [board_message(world, "(warning compression_unsupported)")]
+            return [board_message(world, replies.COMPRESSION_UNSUPPORTED.text())]
         if text.startswith("(dispfoul"):
             m = _DISPFOUL.match(text)
             if not m:
@@ -200,20 +201,20 @@ class Monitor:
         """The trainer commands a monitor may send in coach mode (answers on the board)."""
         if text.startswith("(start)"):
             kick_off(world)
-            return [board_message(world, "(ok start)")]
+            return [board_message(world, replies.OK_START.text())]
         if text.startswith("(change_mode"):
             m = _CHANGE_MODE.match(text)
             if not m:
                 return None
             if m.group(1) not in PLAY_MODE_ID:
-                return [board_message(world, "(error illegal_mode)")]
+                return [board_message(world, replies.ILLEGAL_MODE.text())]
             set_play_mode(world, m.group(1))
-            return [board_message(world, "(ok change_mode)")]
+            return [board_message(world, replies.OK_CHANGE_MODE.text())]
         if text.startswith("(move"):
             return [board_message(world, do_move(world, text))]
         if text.startswith("(recover"):
             world.recover_all()
-            return [board_message(world, "(ok recover)")]
+            return [board_message(world, replies.OK_RECOVER.text())]
         if text.startswith("(check_ball"):
-            return [board_message(world, f"(ok check_ball {world.time} {ball_pos_info(world)})")]
+            return [board_message(world, check_ball_reply(world).text())]
         return None

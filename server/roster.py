@@ -9,6 +9,9 @@ from __future__ import annotations
 import re
 from typing import Any, Iterable
 
+from protocol import replies
+from protocol.messages import InitReply, Reconnect
+
 from . import actions
 from .world import STATE_GOALIE, STATE_STAND, Player, World
 
@@ -32,11 +35,11 @@ def parse_init(text: str) -> tuple[str, float, bool]:
     """``(init TEAM [(version V)] [(goalie)])`` -> (team, version, goalie) or InitError."""
     m = _TEAM.match(text)
     if m is None or not text.startswith("(init "):
-        raise InitError("(error illegal_teamname)")
+        raise InitError(replies.ILLEGAL_TEAMNAME.text())
     team = m.group(1)
     pos = m.end(1)
     if pos < len(text) and text[pos] not in "() \t\n\r\f\v":
-        raise InitError("(error illegal_teamname_or_too_long_teamname)")
+        raise InitError(replies.ILLEGAL_TEAMNAME_OR_TOO_LONG.text())
     pos = m.end()
     version = 3.0
     goalie = False
@@ -46,19 +49,19 @@ def parse_init(text: str) -> tuple[str, float, bool]:
         if text.startswith("(version ", pos):
             v = _VERSION.match(text, pos)
             if v is None:
-                raise InitError("(error illegal_command_form)")
+                raise InitError(replies.ILLEGAL_COMMAND_FORM.text())
             try:
                 version = float(v.group(1))
             except ValueError:
-                raise InitError("(error illegal_command_form)") from None
+                raise InitError(replies.ILLEGAL_COMMAND_FORM.text()) from None
             pos = v.end()
         elif text.startswith("(goalie)", pos):
             goalie = True
             pos += len("(goalie)")
         else:
-            raise InitError("(error illegal_command_form)")
+            raise InitError(replies.ILLEGAL_COMMAND_FORM.text())
         if pos >= len(text) or text[pos] not in "() \t\n\r\f\v":
-            raise InitError("(error illegal_command_form)")
+            raise InitError(replies.ILLEGAL_COMMAND_FORM.text())
         while pos < len(text) and text[pos].isspace():
             pos += 1
     return team, version, goalie
@@ -68,7 +71,7 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
     """Register a new player: side by team order, unum = team size + 1 (``Team::newPlayer``)."""
     sp = world.sp
     if team in (sp.fixed_teamname_l, sp.fixed_teamname_r) and team:
-        raise InitError("(error conflict_with_fixed_teamname)")
+        raise InitError(replies.CONFLICT_WITH_FIXED_TEAMNAME.text())
     if not world.team_l or world.team_l == team:
         side = "l"
         world.team_l = team
@@ -76,13 +79,13 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
         side = "r"
         world.team_r = team
     else:
-        raise InitError("(error no_more_team)")
+        raise InitError(replies.NO_MORE_TEAM.text())
     size = world.team_size[side]
     team_slots = world.players[:size] if side == "l" else world.players[11:11 + size]
     free = next((q for q in team_slots if not q.enabled and q.card != "red"), None)
     if (not 1.0 <= version < MAX_VERSION + 1 or (size >= 11 and free is None)
             or (goalie and any(q.goalie and q is not free for q in team_slots))):
-        raise InitError("(error no_more_player_or_goalie_or_illegal_client_version)")
+        raise InitError(replies.NO_MORE_PLAYER.text())
     if free is not None:
         # Deviation from rcssserver (which always hands out size + 1): a departed player's
         # slot (bye, or its client gone) goes to the next init of its team, so that a
@@ -116,14 +119,14 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
 def init_reply(world: World, p: Player) -> list[bytes]:
     """What an accepted ``(init)`` is answered: ``(init SIDE UNUM MODE)``, the parameters and
     ``(ok synch_see)`` for v18+, as rcssserver answers."""
-    head = f"(init {p.side} {p.unum} {world.play_mode})\0".encode()
-    return [head] + param_messages(world, p) + ([b"(ok synch_see)\0"] if p.version >= 18 else [])
+    head = InitReply(p.side, p.unum, world.play_mode).format()
+    return [head] + param_messages(world, p) + ([replies.OK_SYNCH_SEE.format()] if p.version >= 18 else [])
 
 
 def reconnect_reply(world: World, p: Player) -> list[bytes]:
     """What an accepted ``(reconnect)`` is answered: ``(reconnect SIDE MODE)`` and the
     parameters, as rcssserver answers."""
-    return [f"(reconnect {p.side} {world.play_mode})\0".encode()] + param_messages(world, p)
+    return [Reconnect(p.side, world.play_mode).format()] + param_messages(world, p)
 
 
 def param_messages(world: World, p: Player) -> list[bytes]:
@@ -212,20 +215,20 @@ def _set_noise(world: World, p: Player) -> None:
 def parse_reconnect(text: str) -> tuple[str, int]:
     m = _RECONNECT.match(text)
     if m is None:
-        raise InitError("(error illegal_command_form)")
+        raise InitError(replies.ILLEGAL_COMMAND_FORM.text())
     return m.group(1).rstrip(")"), int(m.group(2))
 
 
 def reconnect_player(world: World, team: str, unum: int) -> Player:
     """``(reconnect TEAM UNUM)``: re-enable that slot of a registered team (``src/stadium.cpp``)."""
     if world.play_mode == "play_on":
-        raise InitError("(error cannot_reconnect_while_playon)")
+        raise InitError(replies.CANNOT_RECONNECT_WHILE_PLAYON.text())
     side = world.side_of(team)
     if side is None or not 1 <= unum <= 11:
-        raise InitError("(error no_such_team_or_player)")
+        raise InitError(replies.NO_SUCH_TEAM_OR_PLAYER.text())
     p = world.player(side, unum)
     if p.card == "red":
-        raise InitError("(error red_carded_player)")
+        raise InitError(replies.RED_CARDED_PLAYER.text())
     if p.version == 0.0:
         p.version = 3.0
         p.team = team

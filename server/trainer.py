@@ -27,7 +27,8 @@ import re
 from typing import TYPE_CHECKING, Iterable
 
 from protocol.landmarks import PITCH_LENGTH
-from protocol.messages import hear_text
+from protocol import replies
+from protocol.messages import InitReply, Ok, hear_text
 from protocol.sexp import fmt_num
 from server.game_control import (ball_pos_info, kick_off, move_player, place_ball, set_play_mode,
                                  substitute)
@@ -141,12 +142,13 @@ def look_message(world: "World", version: float) -> bytes:
 
 
 def _team_names(world: "World") -> bytes:
-    s = "(ok team_names"
-    if world.team_l:
-        s += f" (team l {world.team_l})"
-    if world.team_r:
-        s += f" (team r {world.team_r})"
-    return _msg(s + ")\n")
+    teams = [f"(team {side} {name})" for side, name in (("l", world.team_l), ("r", world.team_r)) if name]
+    return Ok("team_names", " ".join(teams), newline=True).format()
+
+
+def check_ball_reply(world: "World") -> Ok:
+    """``(ok check_ball TIME in_field|goal_l|goal_r|out_of_field)``, to a trainer or a monitor."""
+    return Ok("check_ball", f"{world.time} {ball_pos_info(world)}")
 
 
 def _player_name(p: "Player") -> str:
@@ -178,29 +180,29 @@ class _Session:
         if com == "team_names":
             return [_team_names(world)]
         if com == "check_ball":
-            return [_msg(f"(ok check_ball {world.time} {ball_pos_info(world)})")]
+            return [check_ball_reply(world).format()]
         if com == "eye":
             mode = _on_off(text)
             if mode is None:
-                return [_msg("(error illegal_command_form)")]
+                return [replies.ILLEGAL_COMMAND_FORM.format()]
             self.eye = mode == "on"
-            return [_msg(f"(ok eye {mode})")]
+            return [Ok("eye", mode).format()]
         if com == "done":
             self.done = True
             return []
         if com == "compression":
             if not _COMPRESSION.match(text):
-                return [_msg("(error illegal_command_form)")]
-            return [_msg("(warning compression_unsupported)")]
+                return [replies.ILLEGAL_COMMAND_FORM.format()]
+            return [replies.COMPRESSION_UNSUPPORTED.format()]
         return None
 
     def handle(self, world: "World", data: bytes) -> list[bytes]:
         """Execute one datagram from this client; return the replies."""
         text, nul = datagram_text(data)
-        out = [] if nul or self.version < 8 else [_msg("(warning message_not_null_terminated)")]
+        out = [] if nul or self.version < 8 else [replies.NOT_NULL_TERMINATED.format()]
         m = _COMMAND.match(text)
         if not m:
-            return out + [_msg("(error illegal_command_form)")]
+            return out + [replies.ILLEGAL_COMMAND_FORM.format()]
         com = m.group(1)
         r = self._common(world, com, text)
         if r is None:
@@ -222,57 +224,57 @@ class Trainer(_Session):
 
     def init_messages(self, world: "World") -> list[bytes]:
         """``(init ok)`` and, for v7+, the parameter messages."""
-        return [_msg("(init ok)")] + _param_messages(world, self.version)
+        return [InitReply(None).format()] + _param_messages(world, self.version)
 
     def _command(self, world: "World", com: str, text: str) -> list[bytes]:
         if com == "start":
             kick_off(world)
-            return [_msg("(ok start)")]
+            return [replies.OK_START.format()]
         if com == "change_mode":
             m = _MODE_ARG.match(text)
             if not m:
-                return [_msg("(error illegal_command_form)")]
+                return [replies.ILLEGAL_COMMAND_FORM.format()]
             mode = m.group(1)
             if mode not in PLAY_MODE_ID:
-                return [_msg("(error illegal_mode)")]
+                return [replies.ILLEGAL_MODE.format()]
             set_play_mode(world, mode)
-            return [_msg("(ok change_mode)")]
+            return [replies.OK_CHANGE_MODE.format()]
         if com == "move":
             return [_msg(do_move(world, text))]
         if com == "recover":
             world.recover_all()
-            return [_msg("(ok recover)\n")]
+            return [replies.OK_RECOVER_TRAINER.format()]
         if com == "ear":
             mode = _on_off(text)
             if mode is None:
-                return [_msg("(error illegal_command_form)")]
+                return [replies.ILLEGAL_COMMAND_FORM.format()]
             self.ear = mode == "on"
-            return [_msg(f"(ok ear {mode})")]
+            return [Ok("ear", mode).format()]
         if com == "say":
             m = _SAY.match(text)
             if not m:
-                return [_msg("(error illegal_command_form)")]
+                return [replies.ILLEGAL_COMMAND_FORM.format()]
             world.coach_says.append(("referee", _chop_say(m.group(1), world.sp.say_coach_msg_size)))
-            return [_msg("(ok say)")]
+            return [replies.OK_SAY.format()]
         if com == "change_player_type":
             m = _CPT_TRAINER.match(text)
             if not m:
-                return [_msg("(error illegal_command_form)")]
+                return [replies.ILLEGAL_COMMAND_FORM.format()]
             return [_msg(self._change_player_type(world, m.group(1), int(m.group(2)),
                                                   int(m.group(3))))]
-        return [_msg("(error unknown_command)")]
+        return [replies.UNKNOWN_COMMAND.format()]
 
     @staticmethod
     def _change_player_type(world: "World", team: str, unum: int, tid: int) -> str:
         side = world.side_of(team)
         if side is None:
-            return "(warning no_team_found)"
+            return replies.NO_TEAM_FOUND.text()
         if not 0 <= tid < world.pp.player_types:
-            return "(error out_of_range_player_type)"
+            return replies.OUT_OF_RANGE_PLAYER_TYPE.text()
         if not 1 <= unum <= TEAM_SIZE or world.player(side, unum).version <= 0:
-            return "(warning no_such_player)"
+            return replies.NO_SUCH_PLAYER.text()
         substitute(world, world.player(side, unum), tid)
-        return f"(ok change_player_type {team} {unum} {tid})"
+        return Ok("change_player_type", f"{team} {unum} {tid}").text()
 
     def hear_referee(self, world: "World", msg: str) -> bytes | None:
         return _msg(hear_text("referee_first", time=world.time, message=msg)) if self.ear else None
@@ -297,14 +299,14 @@ def do_move(world: "World", text: str) -> str:
     """The trainer/monitor ``move`` command; returns the reply text (``(ok move)`` or error)."""
     m = _MOVE.match(text)
     if not m:
-        return "(error illegal_object_form)"
+        return replies.ILLEGAL_OBJECT_FORM.text()
     nums = []
     for g in m.groups()[1:]:
         if g is None:
             break
         nums.append(float(g))
     if len(nums) < 2 or any(math.isnan(v) for v in nums):
-        return "(error illegal_object_form)"
+        return replies.ILLEGAL_OBJECT_FORM.text()
     obj = "(" + m.group(1) + ")"
     if obj == "(ball)":
         if len(nums) in (2, 3):
@@ -312,14 +314,14 @@ def do_move(world: "World", text: str) -> str:
         elif len(nums) == 5:
             place_ball(world, nums[0], nums[1], nums[3], nums[4])
         else:
-            return "(error illegal_command_form)"
-        return "(ok move)"
+            return replies.ILLEGAL_COMMAND_FORM.text()
+        return replies.OK_MOVE.text()
     pm = _PLAYER_OBJ.match(obj)
     if not pm:
-        return "(error illegal_object_form)"
+        return replies.ILLEGAL_OBJECT_FORM.text()
     unum = int(pm.group(2))
     if not 1 <= unum <= TEAM_SIZE:
-        return "(error illegal_object_form)"
+        return replies.ILLEGAL_OBJECT_FORM.text()
     side = world.side_of(pm.group(1).rstrip(")"))
     x, y = nums[0], nums[1]
     if len(nums) == 2:
@@ -328,8 +330,8 @@ def do_move(world: "World", text: str) -> str:
         ang = max(world.sp.minmoment, min(world.sp.maxmoment, nums[2]))
         move_player(world, side, unum, x, y, ang, (nums[3], nums[4]) if len(nums) == 5 else None)
     else:
-        return "(error illegal_command_form)"
-    return "(ok move)"
+        return replies.ILLEGAL_COMMAND_FORM.text()
+    return replies.OK_MOVE.text()
 
 
 def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Trainer | None, list[bytes]]:
@@ -337,22 +339,22 @@ def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Tra
     ``src/coach.cpp``)."""
     sp = world.sp
     if not (sp.coach or sp.coach_w_referee):
-        return None, [_msg("(error connected_offline_coach_without_coach_mode)")]
+        return None, [replies.OFFLINE_COACH_WITHOUT_COACH_MODE.format()]
     if have_trainer:
-        return None, [_msg("(error already_have_offline_coach)")]
+        return None, [replies.ALREADY_HAVE_OFFLINE_COACH.format()]
     text, _ = datagram_text(data)
     text = text.rstrip("\n")
     m = _COMMAND.match(text)
     if not m or m.group(1) != "init":
         # rcssserver would kick off and run the command without a session; we refuse instead.
-        return None, [_msg("(error illegal_command_form)")]
+        return None, [replies.ILLEGAL_COMMAND_FORM.format()]
     # sscanf(" ( init ( version %lf ) ) "): anything else after init leaves the default 3.0
     vm = _INIT_VERSION.match(text)
     version = float(vm.group(1)) if vm else 3.0
     if not version >= 1.0:  # also NaN
-        return None, [_msg("(error illegal_command_form)")]
+        return None, [replies.ILLEGAL_COMMAND_FORM.format()]
     if version >= 20:  # rcssserver has serializers for versions 1..19 only
-        return None, [_msg("(error illegal_client_version)")]
+        return None, [replies.ILLEGAL_CLIENT_VERSION.format()]
     t = Trainer(version)
     return t, t.init_messages(world)
 
@@ -383,8 +385,8 @@ class OnlineCoach(_Session):
         return "online_coach_left" if self.side == "l" else "online_coach_right"
 
     def init_messages(self, world: "World") -> list[bytes]:
-        head = f"(init {self.side} ok)" if self.version >= 6 else "(init ok)"
-        return ([_msg(head)] + _param_messages(world, self.version)
+        head = InitReply(self.side if self.version >= 6 else None)
+        return ([head.format()] + _param_messages(world, self.version)
                 + (_changed_players(world, self.side) if self.version >= 7 else []))
 
     @staticmethod
@@ -402,42 +404,42 @@ class OnlineCoach(_Session):
             if self.version < 7:
                 m = _SAY.match(text)
                 if world.play_mode == "play_on":
-                    return [_msg("(warning cannot_say_while_playon)")]
+                    return [replies.CANNOT_SAY_WHILE_PLAYON.format()]
                 if not m:
-                    return [_msg("(error illegal_command_form)")]
+                    return [replies.ILLEGAL_COMMAND_FORM.format()]
                 world.coach_says.append((self.audio_name,
                                          _chop_say(m.group(1), world.sp.say_coach_msg_size)))
-                return [_msg("(ok say)")]
+                return [replies.OK_SAY.format()]
             m = _FREEFORM.match(text)
             if not m or len(m.group(1)) > world.sp.say_coach_msg_size:
-                return [_msg("(error could_not_parse_say)")]
+                return [replies.COULD_NOT_PARSE_SAY.format()]
             if not self.can_send_freeform(world):
-                return [_msg("(error cannot_say_freeform_while_playon)")]
+                return [replies.CANNOT_SAY_FREEFORM_WHILE_PLAYON.format()]
             limit = world.sp.say_coach_cnt_max
             if 0 <= limit <= self.freeform_said:
-                return [_msg("(error said_too_many_freeform_messages)")]
+                return [replies.SAID_TOO_MANY_FREEFORM.format()]
             self.freeform_said += 1
             world.coach_says.append((self.audio_name, f'(freeform "{m.group(1)}")'))
-            return [_msg("(ok say)")]
+            return [replies.OK_SAY.format()]
         if com == "change_player_type":
             m = _CPT_COACH.match(text)
             if not m:
-                return [_msg("(error illegal_command_form)")]
+                return [replies.ILLEGAL_COMMAND_FORM.format()]
             unum, tid = int(m.group(1)), int(m.group(2))
             if world.play_mode == "play_on":
-                return [_msg("(warning cannot_sub_while_playon)")]
+                return [replies.CANNOT_SUB_WHILE_PLAYON.format()]
             if not 1 <= unum <= TEAM_SIZE or world.player(self.side, unum).version <= 0:
-                return [_msg("(warning no_such_player)")]
+                return [replies.NO_SUCH_PLAYER.format()]
             if not 0 <= tid < world.pp.player_types:
-                return [_msg("(error out_of_range_player_type)")]
+                return [replies.OUT_OF_RANGE_PLAYER_TYPE.format()]
             substitute(world, world.player(self.side, unum), tid)
-            return [_msg(f"(ok change_player_type {unum} {tid})")]
+            return [Ok("change_player_type", f"{unum} {tid}").format()]
         if com == "bye":
             self.closed = True
             return []
         if com == "team_graphic":
-            return [_msg("(warning team_graphic_unsupported)")]
-        return [_msg("(error unknown_command)")]
+            return [replies.TEAM_GRAPHIC_UNSUPPORTED.format()]
+        return [replies.UNKNOWN_COMMAND.format()]
 
     def hear_referee(self, world: "World", msg: str) -> bytes:
         return _msg(hear_text("named", time=world.time, sender="referee", message=msg))
@@ -457,32 +459,32 @@ def accept_online_coach(world: "World", data: bytes,
     text, _ = datagram_text(data)
     text = text.rstrip("\n")
     if not text.startswith("(init"):
-        return None, [_msg("(error illegal_command_form)")]
+        return None, [replies.ILLEGAL_COMMAND_FORM.format()]
     m = _OLC_INIT_TEAM.match(text)
     if not m:
-        return None, [_msg("(error illegal_command_form)")]
+        return None, [replies.ILLEGAL_COMMAND_FORM.format()]
     team, rest = m.group(1), text[m.end():]
     name = ""
     if rest and rest[0] != "(":
         nm = _OLC_NAME.match(rest)
         if not nm:
-            return None, [_msg("(error illegal_command_form)")]
+            return None, [replies.ILLEGAL_COMMAND_FORM.format()]
         name, rest = nm.group(1), rest[nm.end():]
         if rest and rest[0] not in "() \t\n":
-            return None, [_msg("(error illegal_coachname_or_too_long_coachname)")]
+            return None, [replies.ILLEGAL_COACHNAME_OR_TOO_LONG.format()]
     version = 5.0
     i = rest.find("(")
     if i >= 0 and rest[i:].startswith("(version"):
         vm = _OLC_VERSION.match(rest[i:])
         if not vm:
-            return None, [_msg("(error illegal_command_form)")]
+            return None, [replies.ILLEGAL_COMMAND_FORM.format()]
         version = float(vm.group(1))
         if math.isnan(version) or version < 5.0 or version >= 20:
-            return None, [_msg("(error illegal_client_version)")]
+            return None, [replies.ILLEGAL_CLIENT_VERSION.format()]
     side = world.side_of(team)
     if side is None:
-        return None, [_msg("(error no_such_team)")]
+        return None, [replies.NO_SUCH_TEAM.format()]
     if any(c.side == side and not c.closed for c in coaches):
-        return None, [_msg("(error already_have_coach)")]
+        return None, [replies.ALREADY_HAVE_COACH.format()]
     c = OnlineCoach(version, side, name)
     return c, c.init_messages(world)
