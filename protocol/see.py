@@ -34,11 +34,11 @@ from typing import Annotated, Iterable
 
 import msgspec
 
-from protocol.landmarks import Landmark, Line
+from protocol.landmarks import PITCH_LENGTH, Landmark, Line
 from protocol.sexp import ProtocolError, Quoted, fmt_num, parse
 
 __all__ = ["See", "SeenObject", "parse_see", "format_see", "landmark_name", "player_name", "close_name",
-           "ball_name", "GlobalObject", "SeeGlobal", "parse_see_global"]
+           "ball_name", "GlobalObject", "SeeGlobal", "GlobalWriter", "parse_see_global"]
 
 _Num = int | float | str | None
 
@@ -235,6 +235,74 @@ class SeeGlobal(msgspec.Struct, array_like=True, gc=False):
         body = " ".join([o.wire() for o in self.objects])
         text = f"{head}{self.time} {body})" if body else f"{head}{self.time})"
         return text.encode("latin-1") + (b"\0" if nul else b"")
+
+
+_GLOBAL_EXTRAS = {False: (8.0, 13.0), True: (13.0, None)}
+"""Coach visuals by kind (``look``): the first version with each player's pointing direction and
+``t`` (tackling), and the first with ``k`` (kicked; never in a look reply)."""
+
+
+class GlobalWriter:
+    """Writes a coach's ``see_global`` (``look`` False) or ``(ok look ...)`` reply for one client
+    version, as rcssserver's ``VisualSenderCoach`` serializers print them
+    (``src/visualsendercoach.cpp``, ``src/serializercoachstdv1.cpp`` .. ``v13.cpp``).
+
+    v7+: ``(see_global T ((g r) 52.5 0) ((g l) -52.5 0) ((b) X Y VX VY) ((p "TEAM" UNUM [goalie])
+    X Y VX VY BODY NECK [POINT_DIR] [t|k]) ...)``; before v7 the head is ``see``, the names long
+    (``(goal r)``, ``(ball)``, ``(player TEAM UNUM [goalie])``) and a player's angles come before
+    his velocity.  Which extras a client gets is :attr:`extras` / :attr:`kicks`
+    (:data:`_GLOBAL_EXTRAS`); angles are whole degrees as the caller rounds them.  The output
+    parses back (:func:`parse_see_global`) to a :class:`SeeGlobal` that formats to the same bytes.
+    """
+
+    __slots__ = ("head", "goals_ball", "short", "extras", "kicks", "_names")
+
+    def __init__(self, version: float, look: bool = False) -> None:
+        self.short = short = version >= 7.0
+        self.head = "(ok look %d " if look else "(see_global %d " if short else "(see %d "
+        right, left = fmt_num(PITCH_LENGTH / 2), fmt_num(-PITCH_LENGTH / 2)
+        goal, ball = ("g", "b") if short else ("goal", "ball")
+        self.goals_ball = f"(({goal} r) {right} 0) (({goal} l) {left} 0) (({ball}) %g %g %g %g)"
+        point_from, kick_from = _GLOBAL_EXTRAS[look]
+        self.extras = version >= point_from
+        """Pointing directions and ``t`` are printed (the caller passes them only then)."""
+        self.kicks = kick_from is not None and version >= kick_from
+        """``k`` is printed for a player who kicked."""
+        self._names: dict[tuple[str, int, bool], str] = {}
+
+    def _name(self, team: str, unum: int, goalie: bool) -> str:
+        key = (team, unum, goalie)
+        name = self._names.get(key)
+        if name is None:
+            if len(self._names) >= _PLAYER_OF_MAX:
+                self._names.clear()
+            g = " goalie" if goalie else ""
+            name = self._names[key] = (f'((p "{team}" {unum}{g})' if self.short
+                                       else f"((player {team} {unum}{g})")
+        return name
+
+    def player(self, team: str, unum: int, goalie: bool, x: float, y: float, vx: float,
+               vy: float, body: int, neck: int, point: int | None = None,
+               flag: str | None = None) -> str:
+        """One player: ``point`` his pointing direction in degrees, ``flag`` ``t`` or ``k``
+        (give them only as :attr:`extras` / :attr:`kicks` say)."""
+        name = self._name(team, unum, goalie)
+        if not self.short:
+            return "%s %g %g %d %d %g %g)" % (name, x, y, body, neck, vx, vy)
+        s = "%s %g %g %g %g %d %d" % (name, x, y, vx, vy, body, neck)
+        if point is not None:
+            s += " %d" % point
+        if flag:
+            s += " " + flag
+        return s + ")"
+
+    def message(self, time: int, ball: tuple[float, float, float, float],
+                players: list[str]) -> bytes:
+        """The NUL-terminated datagram from the ball ``(x, y, vx, vy)`` and :meth:`player` texts."""
+        text = self.head % time + self.goals_ball % ball
+        if players:
+            text += " " + " ".join(players)
+        return (text + ")\0").encode("latin-1")
 
 
 class See(msgspec.Struct, array_like=True, gc=False):

@@ -26,10 +26,9 @@ import math
 import re
 from typing import TYPE_CHECKING, Iterable
 
-from protocol.landmarks import PITCH_LENGTH
 from protocol import replies
 from protocol.messages import InitReply, Ok, hear_text
-from protocol.sexp import fmt_num
+from protocol.see import GlobalWriter
 from server.game_control import (ball_pos_info, kick_off, move_player, place_ball, set_play_mode,
                                  substitute)
 from server.see_math import RAD2DEG
@@ -89,6 +88,10 @@ def _param_messages(world: "World", version: float) -> list[bytes]:
     return [world.sp.format(v), world.pp.format(v)] + [t.format(v) for t in world.types]
 
 
+def _player_name(p: "Player") -> str:
+    return f'(p "{p.team}" {p.unum}{" goalie" if p.goalie else ""})'
+
+
 def _changed_players(world: "World", side: str) -> list[bytes]:
     """``(change_player_type UNUM [TYPE])`` for every player not of type 0 (type only for own side)."""
     return [_msg(f"(change_player_type {p.unum} {p.type_id})" if p.side == side
@@ -96,49 +99,32 @@ def _changed_players(world: "World", side: str) -> list[bytes]:
             for p in world.players if p.version > 0 and p.type_id != 0]
 
 
-_GOALS = "((g r) {0} 0) ((g l) {1} 0)".format(fmt_num(PITCH_LENGTH / 2), fmt_num(-PITCH_LENGTH / 2))
-"""The goals as both coaches see them (centres of the goal lines; v7+ names)."""
-_GOALS_LONG = _GOALS.replace("(g ", "(goal ")
-
-
-def _look_body(world: "World", version: float, with_extras: bool, kicked: bool) -> str:
-    """Goals, ball and players as both coaches see them (rcssserver ``src/visualsendercoach.cpp``),
-    without the header."""
+def _look(world: "World", writer: GlobalWriter) -> bytes:
+    """Goals, ball and players as both coaches see them (rcssserver ``src/visualsendercoach.cpp``):
+    a see_global or a look reply, as ``writer`` prints it."""
     b = world.ball
-    g = fmt_num
-    if version >= 7:
-        parts = [f"{_GOALS} ((b) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
-    else:
-        parts = [f"{_GOALS_LONG} ((ball) {g(b.x)} {g(b.y)} {g(b.vx)} {g(b.vy)})"]
+    extras, kicks = writer.extras, writer.kicks
+    player = writer.player
+    parts = []
     for p in world.on_pitch:
-        body = round(p.angle_body * RAD2DEG)  # Rad2IDegRound (visualsendercoach.cpp)
-        neck = round(p.angle_neck * RAD2DEG)
-        if version < 7:
-            parts.append(f"((player {p.team} {p.unum}{' goalie' if p.goalie else ''}) {g(p.x)} {g(p.y)} "
-                         f"{body} {neck} {g(p.vx)} {g(p.vy)})")
-            continue
-        # %g is fmt_num for a float, and positions and velocities are floats
-        s = "(%s %g %g %g %g %d %d" % (_player_name(p), p.x, p.y, p.vx, p.vy, body, neck)
-        if with_extras:
-            if p.pointing:
-                s += " %d" % round(math.degrees(math.atan2(p.arm_ty - p.y, p.arm_tx - p.x)))
-            if p.tackling:
-                s += " t"
-            elif kicked and p.kicked:
-                s += " k"
-        parts.append(s + ")")
-    return " ".join(parts)
+        point = flag = None
+        if extras:
+            if p.arm_expires > 0:  # pointing
+                point = round(math.degrees(math.atan2(p.arm_ty - p.y, p.arm_tx - p.x)))
+            if p.tackle_expires > 0:
+                flag = "t"
+            elif kicks and p.kick_cycles >= 0:  # kicked
+                flag = "k"
+        # Rad2IDegRound (visualsendercoach.cpp)
+        parts.append(player(p.team, p.unum, p.goalie, p.x, p.y, p.vx, p.vy,
+                            round(p.angle_body * RAD2DEG), round(p.angle_neck * RAD2DEG),
+                            point, flag))
+    return writer.message(world.time, (b.x, b.y, b.vx, b.vy), parts)
 
 
 def see_global_message(world: "World", version: float) -> bytes:
-    """The per-cycle visual of a coach with eye on."""
-    head = "see_global" if version >= 7 else "see"
-    return _msg(f"({head} {world.time} " + _look_body(world, version, version >= 8, version >= 13) + ")")
-
-
-def look_message(world: "World", version: float) -> bytes:
-    """The reply to ``(look)``."""
-    return _msg(f"(ok look {world.time} " + _look_body(world, version, version >= 13, False) + ")")
+    """The per-cycle visual of a coach with eye on (a session keeps its writer instead)."""
+    return _look(world, GlobalWriter(version))
 
 
 def _team_names(world: "World") -> bytes:
@@ -151,10 +137,6 @@ def check_ball_reply(world: "World") -> Ok:
     return Ok("check_ball", f"{world.time} {ball_pos_info(world)}")
 
 
-def _player_name(p: "Player") -> str:
-    return f'(p "{p.team}" {p.unum}{" goalie" if p.goalie else ""})'
-
-
 # ---------------------------------------------------------------------------------------------
 # Sessions
 
@@ -162,21 +144,23 @@ def _player_name(p: "Player") -> str:
 class _Session:
     """What both coaches share: protocol version, eye, done flag, common commands."""
 
-    __slots__ = ("version", "eye", "done", "closed")
+    __slots__ = ("version", "eye", "done", "closed", "_see_writer", "_look_writer")
 
     def __init__(self, version: float) -> None:
         self.version = version
+        self._see_writer = GlobalWriter(version)
+        self._look_writer = GlobalWriter(version, look=True)
         self.eye = False
         self.done = False
         self.closed = False
 
     def see_global(self, world: "World") -> bytes:
-        return see_global_message(world, self.version)
+        return _look(world, self._see_writer)
 
     def _common(self, world: "World", com: str, text: str) -> list[bytes] | None:
         """Commands with the same reply on both ports; None if ``com`` is not one of them."""
         if com == "look":
-            return [look_message(world, self.version)]
+            return [_look(world, self._look_writer)]
         if com == "team_names":
             return [_team_names(world)]
         if com == "check_ball":

@@ -7,6 +7,7 @@ from hypothesis import given, settings, strategies as st
 
 from protocol.landmarks import FLAGS, LINES
 from protocol.see import (
+    GlobalWriter,
     See, SeeGlobal, SeenObject, _parse_exact, ball_name, close_name, landmark_name, parse_see,
     parse_see_global, player_name,
 )
@@ -165,3 +166,43 @@ def test_fragments_agree_with_exact_parser(body: bytes) -> None:
         assert fast == _parse_exact(data, See, False)
     for o in fast.objects:
         (o.team, o.unum, o.goalie, o.dist, o.dir, o.flag, o.point_dir, o.dist_chg, o.name)
+
+
+_GLOBAL_PLAYER = st.tuples(
+    st.sampled_from(["Keepers", "takers", "A-b_1"]), st.integers(1, 11), st.booleans(),
+    *[st.floats(-60, 60, allow_nan=False)] * 4, st.integers(-180, 180), st.integers(-90, 90),
+    st.one_of(st.none(), st.integers(-180, 180)), st.sampled_from([None, "t", "k"]))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from([1.0, 5.0, 6.0, 7.0, 8.0, 12.0, 13.0, 15.0, 19.0]), st.booleans(),
+       st.integers(0, 10 ** 6), st.tuples(*[st.floats(-60, 60, allow_nan=False)] * 4),
+       st.lists(_GLOBAL_PLAYER, max_size=6))
+def test_global_writer_parses_back_to_itself(version, look, time, ball, players) -> None:
+    """What the server writes for a coach reads back as the same objects and formats to the same
+    bytes; extras only where the version has them."""
+    w = GlobalWriter(version, look)
+    texts = [w.player(*p[:9], p[9] if w.extras else None,
+                      p[10] if (p[10] == "t" and w.extras) or (p[10] == "k" and w.kicks) else None)
+             for p in players]
+    data = w.message(time, ball, texts)
+    if version < 7.0 and not look:
+        assert data.startswith(b"(see %d ((goal r) 52.5 0) ((goal l) -52.5 0) ((ball) " % time)
+        return
+    sg = parse_see_global(data, exact=True, signed_zero=True)
+    assert (sg.time, sg.look, len(sg.objects)) == (time, look, 3 + len(players))
+    assert sg.format() == data
+    for o, p in zip(sg.objects[3:], players):
+        assert (o.x, o.y) == (float("%g" % p[3]), float("%g" % p[4]))
+        if version >= 7.0:
+            assert (o.vx, o.vy, o.body, o.neck) == (float("%g" % p[5]), float("%g" % p[6]), p[7], p[8])
+
+
+def test_global_writer_extras_by_version() -> None:
+    """Pointing direction and t from v8 in see_global (v13 in look), k from v13 in see_global only."""
+    assert [(v, GlobalWriter(v).extras, GlobalWriter(v).kicks) for v in (7.0, 8.0, 13.0)] == [
+        (7.0, False, False), (8.0, True, False), (13.0, True, True)]
+    assert [(GlobalWriter(v, True).extras, GlobalWriter(v, True).kicks) for v in (12.0, 13.0, 19.0)] == [
+        (False, False), (True, False), (True, False)]
+    w = GlobalWriter(5.0)
+    assert w.player("T", 2, True, 1.5, -2.0, 0.25, 0.0, 90, -10) == "((player T 2 goalie) 1.5 -2 90 -10 0.25 0)"
