@@ -59,7 +59,7 @@ def cmd_bench_policies(argv: list[str]) -> int:
     if base.seed is None:
         base.seed = int.from_bytes(os.urandom(3), "little")
     key = benchmarks.bench_key(base.keepers, base.takers, base.field, base.taker_policy, base.synch,
-                               base.rules)
+                               base.rules, base.say)
     status = 0
     for policy in base.policies:
         runs = []

@@ -25,10 +25,11 @@ LABELS = {"random": "Random", "hold": "Always Hold", "handcoded": "Hand-coded",
 
 
 def bench_key(keepers: int, takers: int, field: float, taker_policy: str, synch: bool,
-              rules: str = DEFAULT_PROFILE) -> str:
+              rules: str = DEFAULT_PROFILE, say: str = "off") -> str:
     """The configuration's name; rules other than rcssserver 19's add ``-<rules>`` (``2005``,
-    ``2005-referee+noise``)."""
+    ``2005-referee+noise``), players that say and hear add ``-say``."""
     tail = "" if rules == DEFAULT_PROFILE else "-" + rules.replace(":", "-").replace(",", "+")
+    tail += "-say" if say == "on" else ""
     return f"{keepers}v{takers}-{field:g}m-{taker_policy}-{'synch' if synch else 'realtime'}{tail}"
 
 
@@ -41,7 +42,7 @@ def key_of_run(run_dir: Path) -> str | None:
         return None
     try:
         return bench_key(run["keepers"], run["takers"], run["field"], run["taker_policy"],
-                         run["synch"], run.get("rules", DEFAULT_PROFILE))
+                         run["synch"], run.get("rules", DEFAULT_PROFILE), run.get("say", "off"))
     except KeyError:
         return None
 

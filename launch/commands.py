@@ -77,7 +77,7 @@ def keeper_argv(args: argparse.Namespace, run_dir: Path, unum: int) -> list[str]
         argv += ["--weights", str(weights_path(run_dir, unum)),
                  "--learn" if args.learn and unum not in args.freeze_keepers else "--no-learn",
                  "--learner", args.learner]
-    return argv + list(args.keeper_arg)
+    return argv + say_argv(args) + list(args.keeper_arg)
 
 
 def taker_argv(args: argparse.Namespace, unum: int) -> list[str]:
@@ -85,7 +85,12 @@ def taker_argv(args: argparse.Namespace, unum: int) -> list[str]:
             "--port", str(args.port), "--keepers", str(args.keepers),
             "--takers", str(args.takers), "--field", f"{args.field:g}",
             "--policy", args.taker_policy, "--seed", str(process_seed(args.seed, 200 + unum)),
-            *args.taker_arg]
+            *say_argv(args), *args.taker_arg]
+
+
+def say_argv(args: argparse.Namespace) -> list[str]:
+    """A player's ``--say``, given only when on (a run without it plays as before it existed)."""
+    return ["--say", "on"] if args.say == "on" else []
 
 
 def client_host(args: argparse.Namespace) -> str:

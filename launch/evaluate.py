@@ -30,10 +30,10 @@ from launch.options import read_run_config
 from protocol.params import THINK_TIMEOUT, valid_think_timeout
 
 TASK_KEYS = ("keepers", "takers", "field", "taker_policy", "synch", "referee", "server_arg",
-             "rules", "taker_arg")
+             "rules", "taker_arg", "say")
 """What must be the same in every evaluated run: the task itself (the server settings too)."""
 _TASK_DEFAULTS: dict[str, Any] = {"referee": "coach", "server_arg": [], "rules": DEFAULT_PROFILE,
-                                  "taker_arg": []}
+                                  "taker_arg": [], "say": "off"}
 """Values of keys that config.toml files older than these keys do not hold."""
 
 
@@ -84,7 +84,8 @@ def _argv(cfg: dict[str, Any], keeper_arg: list[str], a: argparse.Namespace, see
     t = task(cfg)
     argv = ["--keepers", str(t["keepers"]), "--takers", str(t["takers"]),
             "--field", f"{t['field']:g}", "--taker-policy", t["taker_policy"],
-            "--referee", t["referee"], "--rules", t["rules"], "--keeper-policy", policy,
+            "--referee", t["referee"], "--rules", t["rules"], "--say", t["say"],
+            "--keeper-policy", policy,
             "--no-learn",
             "--episodes", str(a.episodes), "--seed", str(seed), "--port", str(a.port),
             "--think-timeout", f"{a.think_timeout:g}", "--run-dir", str(run_dir), "--quiet"]

@@ -92,6 +92,10 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
                         "rcssserver 9.4.5, the keepaway players' release server, closer to the "
                         "paper's figures; rcssserver19; or some of 2005's parts, e.g. "
                         "2005:referee,noise (docs/rules-2005.md)")
+    g.add_argument("--say", choices=("on", "off"), default="off",
+                   help="keepers and takers say the ball and the nearest opponent to their "
+                        "team-mates every cycle and use what they hear, as keepaway 0.6's "
+                        "players do (docs/players.md; default off)")
     g.add_argument("--referee", choices=("coach", "server"), default="coach",
                    help="who runs the episodes: our coach process over the trainer port "
                         "(default), or the server's built-in keepaway referee")
@@ -161,6 +165,7 @@ def config_dict(args: argparse.Namespace, commands: dict[str, list[str]]) -> dic
         "port": args.port, "host": args.host,
         "external_keepers": args.external_keepers, "external_takers": args.external_takers,
         "max_restarts": args.max_restarts, "referee": args.referee, "rules": args.rules,
+        "say": args.say,
         "load_weights": str(args.load_weights or ""),
         "freeze_keepers": list(args.freeze_keepers),
         "server_arg": list(args.server_arg), "keeper_arg": list(args.keeper_arg),

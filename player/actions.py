@@ -27,7 +27,7 @@ class Actions:
         self.kick: tuple[float, float] | None = None   # (power, direction)
         self.kick_acc = 0j                             # expected ball acceleration
         self.neck = 0.0
-        self.say: str | None = None
+        self.say: str | None = None                    # a written (say "...") command
 
     @property
     def has_main(self) -> bool:
@@ -57,4 +57,6 @@ class Actions:
             out = ""
         if self.neck:
             out += _NECK % short_num(self.neck)
+        if self.say is not None:
+            out += self.say
         return out

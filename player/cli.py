@@ -6,6 +6,8 @@ import argparse
 
 from player.confidence import RULES
 from player.skills import HOLD_MODES
+from player.talk import Talk
+from player.worldmodel import WorldModel
 
 
 def base_parser(prog: str, team: str, description: str) -> argparse.ArgumentParser:
@@ -29,6 +31,9 @@ def base_parser(prog: str, team: str, description: str) -> argparse.ArgumentPars
     ap.add_argument("--confidence", choices=sorted(RULES), default="paper",
                     help="object confidence rule: paper (x0.99/cycle, reliable >= 0.5) or code "
                          "(1-age/100, players >= 0.88, ball >= 0.90)")
+    ap.add_argument("--say", choices=("on", "off"), default="off",
+                    help="say the ball and the nearest opponent to team-mates every cycle and use "
+                         "theirs, as keepaway 0.6's players do (default off)")
     ap.add_argument("--rt-wait", type=float, default=0.03,
                     help="real-time mode: seconds after sense_body to wait for a see (default 0.03)")
     ap.add_argument("--idle-timeout", type=float, default=5.0, metavar="SECONDS",
@@ -41,4 +46,9 @@ def base_parser(prog: str, team: str, description: str) -> argparse.ArgumentPars
     ap.add_argument("--record", default=None, metavar="FILE",
                     help="write every message received from the server, one per line (for replay)")
     return ap
+
+
+def make_talk(args: argparse.Namespace, wm: WorldModel) -> Talk | None:
+    """The player's say and hear under ``--say``."""
+    return Talk(wm, args.takers) if args.say == "on" else None
 

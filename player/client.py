@@ -24,6 +24,7 @@ from protocol.sexp import ProtocolError, parse1
 from player.actions import Actions
 from player.params import Params
 from player.sense import parse_see, parse_sense_body
+from player.talk import Talk
 from player.worldmodel import WorldModel
 
 _BYE = Bye().wire()
@@ -55,7 +56,8 @@ class Client:
     def __init__(self, host: str, port: int, team: str, version: float, wm: WorldModel,
                  agent: Agent, on_reconnect: Callable[[], None] | None = None,
                  rt_wait: float = 0.03, idle_timeout: float = 5.0, give_up: float = 120.0,
-                 trace: str | None = None, record: str | None = None) -> None:
+                 trace: str | None = None, record: str | None = None,
+                 talk: Talk | None = None) -> None:
         self.addr = (host, port)
         self.team = team
         self.version = version
@@ -76,6 +78,8 @@ class Client:
         self.on_connect: Callable[[], object] | None = None
         self.trace = open(trace, "w", buffering=1 << 16) if trace else None
         self.record = open(record, "w", buffering=1 << 16) if record else None
+        self.talk = talk
+        """Say and hear among team-mates (``--say on``); None: neither."""
 
     # ------------------------------------------------------------------ connection
     def _send(self, text: str) -> None:
@@ -245,6 +249,8 @@ class Client:
                     wm.on_referee(parts[2])
                 elif parts[1] == "coach":
                     wm.on_trainer(parts[2])  # the trainer's say: our coach's reset or end
+                elif self.talk is not None:
+                    self.talk.on_hear(text)
         elif text.startswith("(server_param"):
             try:
                 wm.p.set_server(ServerParam.from_message(text.encode("latin-1")))
@@ -270,8 +276,13 @@ class Client:
             return
         cmd = ""
         if self.acted < wm.time:
+            talk = self.talk
             try:
+                if talk is not None:
+                    talk.before_decide()
                 act = self.agent.decide()
+                if talk is not None:
+                    talk.after_decide(act)
             except _Stop:
                 raise
             except Exception as e:  # a bug in one decision must not end the game
@@ -288,6 +299,13 @@ class Client:
             cmd += _DONE
         if cmd:
             self._send(cmd)
+
+    def summary(self) -> str:
+        """The end of the exit line: the process's CPU time a cycle, says heard (``--say on``)."""
+        out = f"{1e6 * time.process_time() / max(self.cycles, 1):.0f} us of CPU a cycle"
+        if self.talk is not None:
+            out += f", {self.talk.heard} team-mates' says heard, {self.talk.taken} items taken"
+        return out
 
     def _write_trace(self, cmd: str) -> None:
         """One line per cycle: time, my belief (self, ball, others with age) and the commands."""

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import sys
-import time
 
-from player.cli import base_parser
+from player.cli import base_parser, make_talk
 from player.client import Client, log, make_world
 from player.confidence import RULES
 from player.keeper_agent import KeeperAgent
@@ -35,8 +34,7 @@ def main(argv: list[str] | None = None) -> int:
         policy.attach(agent)
     client = Client(args.host, args.port, args.team, args.version, wm, agent,
                     rt_wait=args.rt_wait, idle_timeout=args.idle_timeout, give_up=args.give_up,
-                    trace=args.trace,
-                    record=args.record)
+                    trace=args.trace, record=args.record, talk=make_talk(args, wm))
     client.on_connect = lambda: wm.side == "r" and log(
         "keeper: connected on the right side: the keepaway referee will treat this team as "
         "takers (start the keepers before the takers)")
@@ -46,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
         policy.close()
         if client.cycles:
             log(f"keeper {wm.unum}: {client.cycles} cycles, {agent.decisions} ball decisions, "
-                f"{1e6 * time.process_time() / client.cycles:.0f} us of CPU a cycle")
+                f"{client.summary()}")
     return status
 
 

@@ -28,12 +28,13 @@ KICK_AGE = 2
 class Mobile:
     """A moving object's estimate."""
 
-    __slots__ = ("pos", "vel", "seen", "body", "body_seen", "unum")
+    __slots__ = ("pos", "vel", "seen", "vel_seen", "body", "body_seen", "unum")
 
     def __init__(self, unum: int = 0) -> None:
         self.pos = 0j
         self.vel = 0j
         self.seen = NEVER
+        self.vel_seen = NEVER  # last see that gave its velocity (UvA's timeChangeInformation)
         self.body: float | None = None
         self.body_seen = NEVER
         self.unum = unum
@@ -136,9 +137,7 @@ class WorldModel:
             if self._neck:
                 self.neck = max(p.minneckang, min(p.maxneckang, self.neck + self._neck))
             if self._dash is not None:
-                power, ddir = self._dash
-                rate = 1.0 if ddir == 0 else (0.7 if abs(ddir) >= 180 else 0.4)
-                self.vel = apply_dash(p, self.vel, self.body + ddir, power * rate, self.effort)
+                self.vel = self.vel_after_dash(self._dash)
             if self._kick:
                 acc = self._kick
                 if abs(acc) > p.ball_accel_max:
@@ -163,6 +162,12 @@ class WorldModel:
         self._dash = None
         self._turn = self._neck = 0.0
         self._kick = 0j
+
+    def vel_after_dash(self, dash: tuple[float, float]) -> complex:
+        """My velocity once ``dash`` (power, direction) is applied, before the move."""
+        power, ddir = dash
+        rate = 1.0 if ddir == 0 else (0.7 if abs(ddir) >= 180 else 0.4)
+        return apply_dash(self.p, self.vel, self.body + ddir, power * rate, self.effort)
 
     def _collide(self, b: Mobile) -> None:
         """rcssserver's ball-player collision: overlap pushes the ball out, velocity x -0.1."""
@@ -224,6 +229,7 @@ class WorldModel:
         rel = _feasible(o.pos - self.pos, dist, e, band[1], band[2]) if fresh else dist * e
         newpos = self.pos + rel
         if dchg is not None:
+            o.vel_seen = now
             obs_v = self.vel + e * complex(dchg, dirchg * DEG * dist)
             if fresh:
                 tol = 0.012 * dist + 0.03
@@ -324,6 +330,34 @@ class WorldModel:
             self.pos_var = (1 - k) * self.pos_var
         self.body = norm_angle(head - self.neck)
         self.localized = s.time
+
+    # ------------------------------------------------------------------ hear
+    def hear_ball(self, pos: complex, vel: complex, cycles: int, age: int) -> bool:
+        """A team-mate's ball (``--say on``), said ``cycles`` old and rolled on to now, taken as
+        information ``age`` cycles old.  keepaway 0.6 (``WMBallInfo::process``,
+        ``processPerfectHearInfoBall``) takes it when my ball is unknown since the reset, or
+        farther than 3 m and its velocity not seen for over 3 cycles (or for over ``cycles``
+        with a heard velocity 0.3 off mine); and then only if mine is older or the velocities
+        differ by more than 0.3."""
+        b = self.ball
+        now = self.time
+        far = abs(b.pos - self.pos) > 3.0
+        off = abs(vel - b.vel) > 0.3
+        if not (b.seen == NEVER or (far and (b.vel_seen < now - 3
+                                              or (b.vel_seen < now - cycles and off)))):
+            return False
+        if now - b.seen <= age and not off:
+            return False
+        b.pos, b.vel, b.seen = pos, vel, now - age
+        return True
+
+    def hear_player(self, o: Mobile, pos: complex, age: int) -> bool:
+        """A team-mate's report of player ``o``, ``age`` cycles old: taken if mine is older,
+        at rest (keepaway 0.6 ``processPerfectHearInfo``)."""
+        if self.time - o.seen <= age:
+            return False
+        o.pos, o.vel, o.seen = pos, 0j, self.time - age
+        return True
 
     # ------------------------------------------------------------------ referee
     def on_referee(self, text: str) -> None:

@@ -102,3 +102,26 @@ def test_taker_args_reach_every_taker_and_the_config(tmp_path):
     replay = evaluate._argv(config_dict(a, {})["run"], [], how, 1, tmp_path, "hold", None)
     assert "--taker-arg=--version=9" in replay
     assert _args(*replay).taker_arg == ["--version=9"]
+
+
+def test_say_reaches_every_player_the_config_and_the_benchmark_key(tmp_path):
+    """--say on is given to keepers and takers (off gives them nothing: the same command lines
+    as before the option), recorded in config.toml, replayed by evaluate and named in the
+    benchmark key."""
+    from types import SimpleNamespace
+
+    from launch import benchmarks, evaluate
+    from launch.options import config_dict
+
+    on, off = _args("--say", "on", "--keeper-policy", "hold"), _args("--keeper-policy", "hold")
+    for u in (1, 2):
+        assert commands.taker_argv(on, u)[-2:] == ["--say", "on"]
+        assert "--say" not in commands.taker_argv(off, u)
+    assert commands.keeper_argv(on, tmp_path, 1)[-2:] == ["--say", "on"]
+    assert "--say" not in commands.keeper_argv(off, tmp_path, 1)
+    run = config_dict(on, {})["run"]
+    assert run["say"] == "on" and config_dict(off, {})["run"]["say"] == "off"
+    how = SimpleNamespace(episodes=10, port=7000, think_timeout=10.0)
+    assert _args(*evaluate._argv(run, [], how, 1, tmp_path, "hold", None)).say == "on"
+    assert benchmarks.bench_key(3, 2, 20, "handcoded", True, "2005", "on").endswith("-2005-say")
+    assert benchmarks.bench_key(3, 2, 20, "handcoded", True, "2005").endswith("-2005")
