@@ -124,16 +124,21 @@ class Hear(_Msg, tag="hear"):
     direction: float | None = None
     unum: int = 0
     team: str | None = None
+    goalie: bool = False
+    """A goalie heard by a v7+ coach (``coach_hears_player``)."""
 
     def text(self) -> str:
         return hear_text(self.form, time=self.time, sender=self.sender, message=self.message,
-                         team=self.team, unum=self.unum,
+                         team=self.team, unum=self.unum, goalie=self.goalie,
                          dir=fmt_num(self.direction) if self.direction is not None else "")
 
 
 def hear_text(form: str, **fields) -> str:
     """A ``(hear ...)`` in the layout ``form`` of :data:`HEAR_FORMS` from its fields (``time``,
-    ``sender``, ``dir`` as printed, ``unum``, ``team``, ``message``): what the server sends."""
+    ``sender``, ``dir`` as printed, ``unum``, ``team``, ``goalie`` (a bool), ``message``): what the
+    server sends."""
+    if "goalie" in fields:
+        fields["goalie"] = " goalie" if fields["goalie"] else ""
     return "(hear " + HEAR_FORMS[form][1].format_map(fields) + ")"
 
 
@@ -141,8 +146,8 @@ _D = r"(-?\d+(?:\.\d+)?)"
 _NAMED = "(referee|coach|self|online_coach_left|online_coach_right)"
 HEAR_FORMS: dict[str, tuple[re.Pattern, str, str, tuple[str, ...]]] = {
     # name: (pattern of the text between "(hear " and the final ")", template, sender, group fields)
-    "referee_first": (re.compile(r"referee (-?\d+) (.*)", re.S), "referee {time} {message}", "referee",
-                      ("time", "message")),
+    "named_first": (re.compile(rf"{_NAMED} (-?\d+) (.*)", re.S), "{sender} {time} {message}", "",
+                    ("sender", "time", "message")),
     "named_quoted": (re.compile(rf"(-?\d+) {_NAMED} \"(.*)\"", re.S), '{time} {sender} "{message}"', "",
                      ("time", "sender", "message")),
     "named": (re.compile(rf"(-?\d+) {_NAMED} (.*)", re.S), "{time} {sender} {message}", "",
@@ -157,15 +162,26 @@ HEAR_FORMS: dict[str, tuple[re.Pattern, str, str, tuple[str, ...]]] = {
                       ("time", "direction", "message")),
     "player": (re.compile(rf"(-?\d+) {_D} (.*)", re.S), "{time} {dir} {message}", "player",
                ("time", "direction", "message")),
-    "coach_hears_player": (re.compile(r"(-?\d+) \(p \"([^\"]*)\" (\d+)\) \"(.*)\"", re.S),
-                           '{time} (p "{team}" {unum}) "{message}"', "player", ("time", "team", "unum", "message")),
+    "coach_hears_player": (re.compile(r"(-?\d+) \(p \"([^\"]*)\" (\d+)( goalie)?\) \"(.*)\"", re.S),
+                           '{time} (p "{team}" {unum}{goalie}) "{message}"', "player",
+                           ("time", "team", "unum", "goalie", "message")),
+    "coach_hears_player_long": (re.compile(r"(-?\d+) \(player (\S+) (\d+)\) (.*)", re.S),
+                                "{time} (player {team} {unum}) {message}", "player",
+                                ("time", "team", "unum", "message")),
+    "player_first": (re.compile(r"\(player (\S+) (\d+)\) (-?\d+) (.*)", re.S),
+                     "(player {team} {unum}) {time} {message}", "player", ("team", "unum", "time", "message")),
 }
 """Every hear layout, tried in this order (the first full match wins).  v1-v6 players get the
 unquoted forms, v7 ``player_quoted``/``named_quoted``, v8+ ``our``/``opp`` (short forms when the
-hear capacity is exhausted); trainers and online coaches get ``referee_first`` and
-``coach_hears_player``."""
+hear capacity is exhausted).  Coaches (rcssserver ``src/serializercoachstdv1.cpp``, ``v7.cpp``,
+``src/serializeronlinecoachstdv1.cpp``, ``v7.cpp``): the trainer hears the referee as
+``named_first`` in every version; v7+ coaches hear players as ``coach_hears_player`` (the short
+name, `` goalie`` included) and other coaches as ``named_quoted``; before v7 the trainer hears
+``player_first`` and ``named_first``, an online coach ``coach_hears_player_long`` (the long name,
+no goalie mark) and ``named``."""
 
-_HEAR_CONV = {"time": int, "direction": float, "unum": int, "message": str, "sender": str, "team": str}
+_HEAR_CONV = {"time": int, "direction": float, "unum": int, "message": str, "sender": str, "team": str,
+              "goalie": bool}
 
 
 def parse_hear(data: bytes) -> Hear:

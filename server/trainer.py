@@ -88,8 +88,11 @@ def _param_messages(world: "World", version: float) -> list[bytes]:
     return [world.sp.format(v), world.pp.format(v)] + [t.format(v) for t in world.types]
 
 
-def _player_name(p: "Player") -> str:
-    return f'(p "{p.team}" {p.unum}{" goalie" if p.goalie else ""})'
+def _hear_player(version: float, old_form: str, world: "World", p: "Player", msg: str) -> str:
+    """A player's say as a coach hears it: ``coach_hears_player`` from v7, ``old_form`` before
+    (``protocol.messages.HEAR_FORMS``)."""
+    form = "coach_hears_player" if version >= 7 else old_form
+    return hear_text(form, time=world.time, team=p.team, unum=p.unum, goalie=p.goalie, message=msg)
 
 
 def _changed_players(world: "World", side: str) -> list[bytes]:
@@ -261,14 +264,14 @@ class Trainer(_Session):
         return Ok("change_player_type", f"{team} {unum} {tid}").text()
 
     def hear_referee(self, world: "World", msg: str) -> bytes | None:
-        return _msg(hear_text("referee_first", time=world.time, message=msg)) if self.ear else None
+        if not self.ear:
+            return None
+        return _msg(hear_text("named_first", time=world.time, sender="referee", message=msg))
 
     def hear_player(self, world: "World", p: "Player", msg: str) -> bytes | None:
         if not self.ear:
             return None
-        if self.version >= 7:
-            return _msg(f'(hear {world.time} {_player_name(p)} "{msg}")')
-        return _msg(f"(hear {p.team}_{p.unum} {world.time} {msg})")
+        return _msg(_hear_player(self.version, "player_first", world, p, msg))
 
     def hear_coach(self, world: "World", name: str, msg: str) -> bytes | None:
         """A trainer or online-coach say (``name`` is ``referee``, ``online_coach_left``...)."""
@@ -276,7 +279,7 @@ class Trainer(_Session):
             return None
         if self.version >= 7:
             return _msg(hear_text("named_quoted", time=world.time, sender=name, message=msg))
-        return _msg(f"(hear {name} {world.time} {msg})")
+        return _msg(hear_text("named_first", time=world.time, sender=name, message=msg))
 
 
 def do_move(world: "World", text: str) -> str:
@@ -429,9 +432,7 @@ class OnlineCoach(_Session):
         return _msg(hear_text("named", time=world.time, sender="referee", message=msg))
 
     def hear_player(self, world: "World", p: "Player", msg: str) -> bytes:
-        if self.version >= 7:
-            return _msg(f'(hear {world.time} {_player_name(p)} "{msg}")')
-        return _msg(f"(hear {world.time} {p.team}_{p.unum} {msg})")
+        return _msg(_hear_player(self.version, "coach_hears_player_long", world, p, msg))
 
     def hear_coach(self, world: "World", name: str, msg: str) -> None:
         return None

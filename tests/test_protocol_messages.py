@@ -44,6 +44,10 @@ def test_typed_short_messages(data: bytes, expected) -> None:
     (b"(hear 10 -43 hi there)", "player", "hi there", -43.0, 0),
     (b'(hear 5 (p "Keepers" 3) "x y")', "player", "x y", None, 3),
     (b'(hear 5 coach "go")', "coach", "go", None, 0),
+    (b'(hear 5 (p "Keepers" 1 goalie) "x")', "player", "x", None, 1),
+    (b"(hear 5 (player Keepers 3) x (y))", "player", "x (y)", None, 3),
+    (b"(hear (player Keepers 3) 5 x y)", "player", "x y", None, 3),
+    (b"(hear online_coach_left 5 x y)", "online_coach_left", "x y", None, 0),
 ])
 def test_hear_forms(data: bytes, sender: str, message, direction, unum: int) -> None:
     h = parse_hear(data + b"\0")

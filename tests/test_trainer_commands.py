@@ -291,3 +291,25 @@ def test_check_ball_goal_is_the_drawn_goal_deep(trainer_world, depth, where):
         w.ball.x, w.ball.y = sign * (52.5 + w.sp.ball_size + depth), 7.0
         want = f"goal_{side}" if where == "goal" else where
         assert run(t, w, "(check_ball)") == [f"(ok check_ball 0 {want})"]
+
+
+@pytest.mark.parametrize("version, trainer_hears, coach_hears", [
+    (15.0, '(hear 0 (p "Keepers" 1 goalie) "hi (x)")', '(hear 0 (p "Keepers" 1 goalie) "hi (x)")'),
+    (7.0, '(hear 0 (p "Keepers" 1 goalie) "hi (x)")', '(hear 0 (p "Keepers" 1 goalie) "hi (x)")'),
+    (6.0, "(hear (player Keepers 1) 0 hi (x))", "(hear 0 (player Keepers 1) hi (x))"),
+    (5.0, "(hear (player Keepers 1) 0 hi (x))", "(hear 0 (player Keepers 1) hi (x))"),
+])
+def test_coaches_hear_players_as_rcssserver_names_them(version, trainer_hears, coach_hears):
+    """Player::name / shortName (rcssserver src/player.cpp) in the coaches' serializers
+    (src/serializercoachstdv1.cpp, v7; src/serializeronlinecoachstdv1.cpp, v7): the short name
+    with its goalie mark from v7, the long name before; the trainer's v1-v6 hears put it first."""
+    w = make_world(coach=True)
+    p = w.player("l", 1)
+    p.goalie = True
+    t, _ = accept_trainer(w, b(f"(init (version {version}))"), False)
+    t.ear = True
+    assert t.hear_player(w, p, "hi (x)") == b(trainer_hears)
+    c = OnlineCoach(version, "l", "")
+    assert c.hear_player(w, p, "hi (x)") == b(coach_hears)
+    assert t.hear_coach(w, "online_coach_left", "go") == b(
+        '(hear 0 online_coach_left "go")' if version >= 7 else "(hear online_coach_left 0 go)")
