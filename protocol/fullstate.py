@@ -1,13 +1,17 @@
-"""Typed ``fullstate`` (v8+ players with ``fullstate_l``/``fullstate_r`` on; rcssserver
-``src/fullstatesender.cpp``).
+"""Typed ``fullstate`` (players of v5+ with ``fullstate_l``/``fullstate_r`` on; rcssserver
+``src/fullstatesender.cpp``, ``src/serializerplayerstdv1.cpp`` .. ``v18.cpp``).
 
-``(fullstate T (pmode M) (vmode Q W) (count ...) (arm ...) (score OUR THEIR) ((b) X Y VX VY)
+v8+: ``(fullstate T (pmode M) (vmode Q W) (count ...) (arm ...) (score OUR THEIR) ((b) X Y VX VY)
 ((p SIDE UNUM [g] TYPE) X Y VX VY BODY NECK [PDIST PDIR] [(focus_point D DIR)] (stamina S E R [C])
-[t|k|f] [r|y]) ...)`` in raw world coordinates.  The per-version differences are the table
-:data:`FULLSTATE_VERSIONS`.
+[t|k|f] [r|y]) ...)`` in raw world coordinates.  v5-v7: ``(fullstate T (pmode M) (vmode Q W)
+(score L R) (ball X Y VX VY) (SIDE_UNUM X Y VX VY BODY NECK STAMINA EFFORT RECOVERY) ...)``, no
+counts, arm, goalie, type or flags (the values as the sender rounds them).  The per-version
+differences are the table :data:`FULLSTATE_VERSIONS`.
 """
 
 from __future__ import annotations
+
+import re
 
 import msgspec
 
@@ -16,14 +20,22 @@ from protocol.sexp import ProtocolError, as_int as _int, as_number as _num, fmt_
 __all__ = ["FullState", "FullStatePlayer", "parse_fullstate", "FULLSTATE_VERSIONS"]
 
 FULLSTATE_VERSIONS: dict[int, dict[str, bool]] = {
-    8: {"goalie_type": False, "capacity": False, "flags": False, "cards": False, "focus": False},
-    13: {"goalie_type": False, "capacity": True, "flags": True, "cards": False, "focus": False},
-    14: {"goalie_type": True, "capacity": True, "flags": True, "cards": True, "focus": False},
-    18: {"goalie_type": True, "capacity": True, "flags": True, "cards": True, "focus": True},
+    5: {"items": False, "goalie_type": False, "capacity": False, "flags": False, "cards": False,
+        "focus": False},
+    8: {"items": True, "goalie_type": False, "capacity": False, "flags": False, "cards": False,
+        "focus": False},
+    13: {"items": True, "goalie_type": False, "capacity": True, "flags": True, "cards": False,
+         "focus": False},
+    14: {"items": True, "goalie_type": True, "capacity": True, "flags": True, "cards": True,
+         "focus": False},
+    18: {"items": True, "goalie_type": True, "capacity": True, "flags": True, "cards": True,
+         "focus": True},
 }
-"""Layout switches from the first version that has them: v8 prints ``g`` instead of the goalie's
-type, v13 adds stamina capacity and ``t``/``k``, v14 ``g TYPE``, ``f`` and the ``r``/``y`` cards,
-v18 the change_focus count and each player's ``(focus_point ...)``."""
+"""Layout switches from the first version that has them: v5 the old form; v8 the itemised one
+(``(count ...)``, ``(arm ...)``, ``((b) ...)``, ``(p SIDE UNUM ...)`` names, ``(stamina ...)``)
+with ``g`` instead of the goalie's type, v13 adds stamina capacity and ``t``/``k``, v14
+``g TYPE``, ``f`` and the ``r``/``y`` cards, v18 the change_focus count and each player's
+``(focus_point ...)``."""
 
 
 def _layout(version: int) -> dict[str, bool]:
@@ -52,6 +64,9 @@ class FullStatePlayer(msgspec.Struct, gc=False):
     def wire(self, version: int) -> str:
         lay = _layout(version)
         f = fmt_num
+        if not lay["items"]:
+            return (f"({self.side}_{self.unum} {f(self.x)} {f(self.y)} {f(self.vx)} {f(self.vy)} "
+                    f"{f(self.body)} {f(self.neck)} " + " ".join(f(v) for v in self.stamina[:3]) + ")")
         head = f"(p {self.side} {self.unum}"
         if self.goalie:
             head += " g"
@@ -77,21 +92,23 @@ class FullState(msgspec.Struct, gc=False):
     view_width: str
     counts: tuple[int, ...]
     """kick dash turn catch move turn_neck change_view say [change_focus]."""
-    arm: tuple[int, int, float, float, int]
-    """(movable, expires, target dist, target dir, count)."""
+    arm: tuple[int, int, float, float, int] | None
+    """(movable, expires, target dist, target dir, count); None in the v5-v7 form."""
     score: tuple[int, int]
     ball: tuple[float, float, float, float]
     players: list[FullStatePlayer]
 
     def format(self, version: int = 19, nul: bool = True) -> bytes:
         f = fmt_num
-        n = 9 if _layout(version)["focus"] else 8
-        mov, exp, dist, direction, count = self.arm
-        parts = [f"(fullstate {self.time} (pmode {self.play_mode}) (vmode {self.view_quality} {self.view_width})",
-                 " (count " + " ".join(str(c) for c in self.counts[:n]) + ")",
-                 f" (arm (movable {mov}) (expires {exp}) (target {f(dist)} {f(direction)}) (count {count}))",
-                 f" (score {self.score[0]} {self.score[1]})",
-                 " ((b) " + " ".join(f(v) for v in self.ball) + ")"]
+        lay = _layout(version)
+        parts = [f"(fullstate {self.time} (pmode {self.play_mode}) (vmode {self.view_quality} {self.view_width})"]
+        if lay["items"]:
+            n = 9 if lay["focus"] else 8
+            mov, exp, dist, direction, count = self.arm or (0, 0, 0.0, 0.0, 0)
+            parts += [" (count " + " ".join(str(c) for c in self.counts[:n]) + ")",
+                      f" (arm (movable {mov}) (expires {exp}) (target {f(dist)} {f(direction)}) (count {count}))"]
+        parts += [f" (score {self.score[0]} {self.score[1]})",
+                  (" ((b) " if lay["items"] else " (ball ") + " ".join(f(v) for v in self.ball) + ")"]
         parts.extend(" " + p.wire(version) for p in self.players)
         parts.append(")")
         return "".join(parts).encode("latin-1") + (b"\0" if nul else b"")
@@ -135,8 +152,20 @@ def _player(e: list) -> FullStatePlayer:
     return FullStatePlayer(side, unum, type_id, goalie, *nums, stamina, point, focus, tuple(flags))
 
 
+_OLD_NAME = re.compile(r"([lr])_(\d+)")
+
+
+def _old_player(e: list) -> FullStatePlayer:
+    m = _OLD_NAME.fullmatch(e[0])
+    if m is None or len(e) != 10:
+        raise ProtocolError("malformed v5-v7 fullstate player", 0)
+    nums = [_num(v) for v in e[1:]]
+    return FullStatePlayer(m.group(1), int(m.group(2)), None, False, *nums[:6], tuple(nums[6:]))
+
+
 def parse_fullstate(data: bytes) -> FullState:
-    """Parse a v8+ fullstate; :class:`ProtocolError` if malformed."""
+    """Parse a fullstate of either form (:data:`FULLSTATE_VERSIONS`); :class:`ProtocolError` if
+    malformed."""
     e = parse1(data)
     if not (len(e) >= 2 and e[0] == "fullstate"):
         raise ProtocolError("expected (fullstate TIME ...)", 0)
@@ -146,23 +175,28 @@ def parse_fullstate(data: bytes) -> FullState:
     for item in e[2:]:
         if not (isinstance(item, list) and item):
             raise ProtocolError("malformed fullstate item", 0)
-        if item[0] == ["b"] and len(item) == 5:
+        if item[0] in (["b"], "ball") and len(item) == 5:
             ball = tuple(_num(v) for v in item[1:])
         elif isinstance(item[0], list):
             players.append(_player(item))
+        elif isinstance(item[0], str) and item[0][:2] in ("l_", "r_"):
+            players.append(_old_player(item))
         elif isinstance(item[0], str):
             items[item[0]] = item[1:]
         else:
             raise ProtocolError("malformed fullstate item", 0)
     if ball is None:
         raise ProtocolError("fullstate without a ball", 0)
+    pmode, vmode, score = _item(items, "pmode", 1), _item(items, "vmode", 2), _item(items, "score", 2)
+    if "arm" not in items and "count" not in items:  # the v5-v7 form
+        return FullState(_int(e[1]), str(pmode[0]), str(vmode[0]), str(vmode[1]), (), None,
+                         (_int(score[0]), _int(score[1])), ball, players)
     arm = {a[0]: a[1:] for a in _item(items, "arm", 4) if isinstance(a, list) and a and isinstance(a[0], str)}
     try:
         arm_t = (_int(arm["movable"][0]), _int(arm["expires"][0]), _num(arm["target"][0]),
                  _num(arm["target"][1]), _int(arm["count"][0]))
     except (KeyError, IndexError):
         raise ProtocolError("malformed fullstate arm", 0) from None
-    pmode, vmode, score = _item(items, "pmode", 1), _item(items, "vmode", 2), _item(items, "score", 2)
     return FullState(_int(e[1]), str(pmode[0]), str(vmode[0]), str(vmode[1]),
                      tuple(_int(c) for c in _item(items, "count")), arm_t, (_int(score[0]), _int(score[1])),
                      ball, players)

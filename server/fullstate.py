@@ -17,9 +17,8 @@ capacity and ``t``/``k`` (tackling / kicked), v14+ also ``f`` (foul charged) and
 (cards), v18+ ``change_focus`` and each player's focus point.  ``pmode`` reads
 ``goalie_catch_ball_l/r`` while a goalie holds the ball in a free kick.  v5-v7 use the old form
 ``(ball X Y VX VY)`` and ``(l_1 X Y VX VY BODY NECK STAMINA EFFORT RECOVERY)`` with values rounded
-to 0.001 (and rcssserver's bug of reporting the right team's score as the left's).  The v8+ form
-is ``protocol.fullstate``'s :class:`~protocol.fullstate.FullState`; the v5-v7 one, which no
-client reads any more, is written here.
+to 0.001 (and rcssserver's bug of reporting the right team's score as the left's).  Both forms
+are written by ``protocol.fullstate``'s :class:`~protocol.fullstate.FullState`.
 """
 
 from __future__ import annotations
@@ -77,12 +76,13 @@ def _player_v8(v: float, q: Any) -> FullStatePlayer:
         (q.focus_dist, q.focus_dir), _flags(v, q) if v >= 13.0 else ())
 
 
-def _player_v5(q: Any) -> str:
-    return " (%s_%d %g %g %g %g %g %g %g %g %g)" % (
-        q.side, q.unum, quantize(q.x, _Q3), quantize(q.y, _Q3), quantize(q.vx, _Q3),
+def _player_v5(q: Any) -> FullStatePlayer:
+    """The v5-v7 player: no goalie or type; values rounded as ``FullStateSenderPlayerV5``."""
+    return FullStatePlayer(
+        q.side, q.unum, None, False, quantize(q.x, _Q3), quantize(q.y, _Q3), quantize(q.vx, _Q3),
         quantize(q.vy, _Q3), quantize(q.angle_body * RAD2DEG, _Q3),
-        quantize(q.angle_neck * RAD2DEG, _Q3), int(q.stamina),
-        quantize(q.effort, 0.0001), quantize(q.recovery, 0.0001))
+        quantize(q.angle_neck * RAD2DEG, _Q3),
+        (float(int(q.stamina)), quantize(q.effort, 0.0001), quantize(q.recovery, 0.0001)))
 
 
 def fullstate_message(world: Any, player: Any) -> bytes | None:
@@ -104,11 +104,9 @@ def fullstate_message(world: Any, player: Any) -> bytes | None:
             (p.arm_movable, p.arm_expires, dist, rad2ideg_round(head), p.pointto_count),
             (ours, theirs), (b.x, b.y, b.vx, b.vy),
             [_player_v8(v, q) for q in world.players if q.enabled]).format(v)
-    out = ["(fullstate %d (pmode %s) (vmode %s %s)"
-           % (world.time, _pmode(world), player.view_quality, player.view_width)]
-    out.append(" (score %d 0)" % (world.score_r if world.team_l else 0))
-    out.append(" (ball %g %g %g %g)" % (quantize(b.x, _Q3), quantize(b.y, _Q3),
-                                        quantize(b.vx, _Q3), quantize(b.vy, _Q3)))
-    out.extend(_player_v5(q) for q in world.players if q.enabled)
-    out.append(")\0")
-    return "".join(out).encode("latin-1", "replace")
+    # FullStateSenderPlayerV5::sendScore reports the right team's score as the left's
+    return FullState(
+        world.time, _pmode(world), player.view_quality, player.view_width, (), None,
+        (world.score_r if world.team_l else 0, 0),
+        (quantize(b.x, _Q3), quantize(b.y, _Q3), quantize(b.vx, _Q3), quantize(b.vy, _Q3)),
+        [_player_v5(q) for q in world.players if q.enabled]).format(v)

@@ -37,6 +37,25 @@ def test_format_then_parse(time, counts, arm, players, version) -> None:
     assert [p.type_id for p in again.players] == [p.type_id for p in players]
 
 
+_OLD = (b"(fullstate 12 (pmode play_on) (vmode low wide) (score 2 0) (ball 1.5 -2 0.25 -0)"
+        b" (l_1 -19.401 -2.902 0 -0 72.035 41.075 8000 0.9805 0.7113) (r_11 3 -37 0 0 -180 90 1.23457e+06 1 1))")
+
+
+def test_v5_v7_form_round_trips_and_drops_what_it_lacks() -> None:
+    """FullStateSenderPlayerV5's form: (ball ...), SIDE_UNUM players, no counts, arm, goalie, type."""
+    fs = parse_fullstate(_OLD + b"\0")
+    assert (fs.counts, fs.arm, fs.score, fs.view_quality) == ((), None, (2, 0), "low")
+    assert [(p.side, p.unum, p.stamina) for p in fs.players] == [
+        ("l", 1, (8000, 0.9805, 0.7113)), ("r", 11, (1.23457e+06, 1, 1))]
+    for v in (5, 6, 7):
+        assert parse_fullstate(fs.format(v)).format(v) == fs.format(v)
+    v8 = FullState(12, "play_on", "low", "wide", tuple(range(8)), (0, 0, 0.0, 0.0, 0), (2, 0), fs.ball,
+                   [FullStatePlayer(p.side, p.unum, 0, True, p.x, p.y, p.vx, p.vy, p.body, p.neck,
+                                    p.stamina, (1.0, 2.0), None, ("t",)) for p in fs.players])
+    assert v8.format(7, nul=False).startswith(_OLD[:60])
+    assert b"(count" not in v8.format(7) and b" g " not in v8.format(7) and b" t)" not in v8.format(7)
+
+
 def test_v8_goalie_has_no_type_and_bad_input() -> None:
     fs = parse_fullstate(b"(fullstate 3 (pmode play_on) (vmode high normal) (count 0 0 0 0 0 0 0 0)"
                          b" (arm (movable 0) (expires 0) (target 0 0) (count 0)) (score 0 0) ((b) 0 0 0 0)"
