@@ -27,7 +27,9 @@ import re
 from typing import TYPE_CHECKING, Iterable
 
 from protocol import replies
-from protocol.messages import InitReply, Ok, hear_text
+from protocol.coach import (FLOAT, CoachCommand, CommandRefused, MoveBall, MovePlayer, command_name,
+                            parse_coach_command, read_move)
+from protocol.messages import Error, InitReply, Ok, Warning, hear_text
 from protocol.see import GlobalWriter
 from server.game_control import (ball_pos_info, kick_off, move_player, place_ball, set_play_mode,
                                  substitute)
@@ -37,21 +39,8 @@ from server.world import PLAY_MODE_ID, TEAM_SIZE
 if TYPE_CHECKING:  # pragma: no cover
     from server.world import Player, World
 
-# ---------------------------------------------------------------------------------------------
-# Parsing helpers: rcssserver reads these commands with sscanf, so matching is by regex on the
-# text, not by S-expression structure (``(look`` is a valid look).
-
-_COMMAND = re.compile(r"\s*\(\s*([-0-9a-zA-Z.+*/?<>_]+)")
-_FLOAT = r"\s*([+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan))"
-_MOVE = re.compile(r"\s*\(\s*move\s*\(\s*([^)]{1,127})\)" + ("(?:" + _FLOAT + ")?") * 5, re.I)
-_PLAYER_OBJ = re.compile(r"\(player\s+(\S+)\s+([+-]?\d+)")
-_MODE_ARG = re.compile(r"\s*\(\s*change_mode\s+([-0-9a-zA-Z.+*/?<>_]{1,127})")
-_ONOFF = re.compile(r"\s*\(\s*(?:eye|ear)\s+([^ ()]{1,15})")
-_SAY = re.compile(r"\s*\(\s*\S*?\s+([-0-9a-zA-Z ().+*/?<>_]+)")
-_CPT_TRAINER = re.compile(r"\s*\(\s*change_player_type\s+(\S{1,127})\s+([+-]?\d+)\s+([+-]?\d+)")
-_CPT_COACH = re.compile(r"\s*\(\s*change_player_type\s+([+-]?\d+)\s+([+-]?\d+)")
-_COMPRESSION = re.compile(r"\s*\(\s*compression\s+([+-]?\d+)")
-_INIT_VERSION = re.compile(r"\s*\(\s*init\s*\(\s*version" + _FLOAT + r"\s*\)")
+# rcssserver reads the inits with sscanf, as the commands (``protocol.coach``)
+_INIT_VERSION = re.compile(r"\s*\(\s*init\s*\(\s*version" + FLOAT + r"\s*\)")
 
 
 def datagram_text(data: bytes) -> tuple[str, bool]:
@@ -62,22 +51,8 @@ def datagram_text(data: bytes) -> tuple[str, bool]:
     return raw.decode("latin-1"), nul
 
 
-def _on_off(text: str) -> str | None:
-    """The ``on``/``off`` of ``(eye MODE)`` / ``(ear MODE)``, None if it is anything else."""
-    m = _ONOFF.match(text)
-    return m.group(1) if m and m.group(1) in ("on", "off") else None
-
-
 def _msg(text: str) -> bytes:
     return text.encode("latin-1") + b"\0"
-
-
-def _chop_say(msg: str, limit: int) -> str:
-    """``chop_last_parenthesis``: drop the command's closing parenthesis, then cut to size."""
-    i = msg.rfind(")")
-    if i >= 0:
-        msg = msg[:i]
-    return msg[:limit]
 
 
 def _param_messages(world: "World", version: float) -> list[bytes]:
@@ -160,8 +135,9 @@ class _Session:
     def see_global(self, world: "World") -> bytes:
         return _look(world, self._see_writer)
 
-    def _common(self, world: "World", com: str, text: str) -> list[bytes] | None:
-        """Commands with the same reply on both ports; None if ``com`` is not one of them."""
+    def _common(self, world: "World", cmd: CoachCommand) -> list[bytes] | None:
+        """Commands with the same reply on both ports; None if ``cmd`` is not one of them."""
+        com = cmd.name
         if com == "look":
             return [_look(world, self._look_writer)]
         if com == "team_names":
@@ -169,17 +145,12 @@ class _Session:
         if com == "check_ball":
             return [check_ball_reply(world).format()]
         if com == "eye":
-            mode = _on_off(text)
-            if mode is None:
-                return [replies.ILLEGAL_COMMAND_FORM.format()]
-            self.eye = mode == "on"
-            return [Ok("eye", mode).format()]
+            self.eye = cmd.arg == "on"
+            return [Ok("eye", cmd.arg).format()]
         if com == "done":
             self.done = True
             return []
         if com == "compression":
-            if not _COMPRESSION.match(text):
-                return [replies.ILLEGAL_COMMAND_FORM.format()]
             return [replies.COMPRESSION_UNSUPPORTED.format()]
         return None
 
@@ -187,16 +158,23 @@ class _Session:
         """Execute one datagram from this client; return the replies."""
         text, nul = datagram_text(data)
         out = [] if nul or self.version < 8 else [replies.NOT_NULL_TERMINATED.format()]
-        m = _COMMAND.match(text)
-        if not m:
-            return out + [replies.ILLEGAL_COMMAND_FORM.format()]
-        com = m.group(1)
-        r = self._common(world, com, text)
+        early = self._before_reading(world, command_name(text))
+        if early is not None:
+            return out + [early.format()]
+        try:
+            cmd = parse_coach_command(text, isinstance(self, OnlineCoach), self.version)
+        except CommandRefused as refused:
+            return out + [refused.reply.format()]
+        r = self._common(world, cmd)
         if r is None:
-            r = self._command(world, com, text)
+            r = self._command(world, cmd)
         return out + r
 
-    def _command(self, world: "World", com: str, text: str) -> list[bytes]:
+    def _before_reading(self, world: "World", com: str | None) -> Warning | None:
+        """A reply rcssserver gives before it reads the command's arguments, if any."""
+        return None
+
+    def _command(self, world: "World", cmd: CoachCommand) -> list[bytes]:
         raise NotImplementedError
 
 
@@ -213,55 +191,41 @@ class Trainer(_Session):
         """``(init ok)`` and, for v7+, the parameter messages."""
         return [InitReply(None).format()] + _param_messages(world, self.version)
 
-    def _command(self, world: "World", com: str, text: str) -> list[bytes]:
+    def _command(self, world: "World", cmd: CoachCommand) -> list[bytes]:
+        com = cmd.name
         if com == "start":
             kick_off(world)
             return [replies.OK_START.format()]
         if com == "change_mode":
-            m = _MODE_ARG.match(text)
-            if not m:
-                return [replies.ILLEGAL_COMMAND_FORM.format()]
-            mode = m.group(1)
-            if mode not in PLAY_MODE_ID:
+            if cmd.arg not in PLAY_MODE_ID:
                 return [replies.ILLEGAL_MODE.format()]
-            set_play_mode(world, mode)
+            set_play_mode(world, cmd.arg)
             return [replies.OK_CHANGE_MODE.format()]
         if com == "move":
-            return [_msg(do_move(world, text))]
+            return [apply_move(world, cmd).format()]
         if com == "recover":
             world.recover_all()
             return [replies.OK_RECOVER_TRAINER.format()]
         if com == "ear":
-            mode = _on_off(text)
-            if mode is None:
-                return [replies.ILLEGAL_COMMAND_FORM.format()]
-            self.ear = mode == "on"
-            return [Ok("ear", mode).format()]
+            self.ear = cmd.arg == "on"
+            return [Ok("ear", cmd.arg).format()]
         if com == "say":
-            m = _SAY.match(text)
-            if not m:
-                return [replies.ILLEGAL_COMMAND_FORM.format()]
-            world.coach_says.append(("referee", _chop_say(m.group(1), world.sp.say_coach_msg_size)))
+            world.coach_says.append(("referee", cmd.arg[:world.sp.say_coach_msg_size]))
             return [replies.OK_SAY.format()]
-        if com == "change_player_type":
-            m = _CPT_TRAINER.match(text)
-            if not m:
-                return [replies.ILLEGAL_COMMAND_FORM.format()]
-            return [_msg(self._change_player_type(world, m.group(1), int(m.group(2)),
-                                                  int(m.group(3))))]
-        return [replies.UNKNOWN_COMMAND.format()]
+        # change_player_type (parse_coach_command refuses other names)
+        return [self._change_player_type(world, cmd.team, cmd.unum, cmd.type_id).format()]
 
     @staticmethod
-    def _change_player_type(world: "World", team: str, unum: int, tid: int) -> str:
+    def _change_player_type(world: "World", team: str, unum: int, tid: int) -> Error | Warning | Ok:
         side = world.side_of(team)
         if side is None:
-            return replies.NO_TEAM_FOUND.text()
+            return replies.NO_TEAM_FOUND
         if not 0 <= tid < world.pp.player_types:
-            return replies.OUT_OF_RANGE_PLAYER_TYPE.text()
+            return replies.OUT_OF_RANGE_PLAYER_TYPE
         if not 1 <= unum <= TEAM_SIZE or world.player(side, unum).version <= 0:
-            return replies.NO_SUCH_PLAYER.text()
+            return replies.NO_SUCH_PLAYER
         substitute(world, world.player(side, unum), tid)
-        return Ok("change_player_type", f"{team} {unum} {tid}").text()
+        return Ok("change_player_type", f"{team} {unum} {tid}")
 
     def hear_referee(self, world: "World", msg: str) -> bytes | None:
         if not self.ear:
@@ -282,43 +246,30 @@ class Trainer(_Session):
         return _msg(hear_text("named_first", time=world.time, sender=name, message=msg))
 
 
-def do_move(world: "World", text: str) -> str:
-    """The trainer/monitor ``move`` command; returns the reply text (``(ok move)`` or error)."""
-    m = _MOVE.match(text)
-    if not m:
-        return replies.ILLEGAL_OBJECT_FORM.text()
-    nums = []
-    for g in m.groups()[1:]:
-        if g is None:
-            break
-        nums.append(float(g))
-    if len(nums) < 2 or any(math.isnan(v) for v in nums):
-        return replies.ILLEGAL_OBJECT_FORM.text()
-    obj = "(" + m.group(1) + ")"
-    if obj == "(ball)":
-        if len(nums) in (2, 3):
-            place_ball(world, nums[0], nums[1])
-        elif len(nums) == 5:
-            place_ball(world, nums[0], nums[1], nums[3], nums[4])
+def apply_move(world: "World", cmd: MoveBall | MovePlayer) -> Ok:
+    """A trainer's or a monitor's ``move`` (read by ``protocol.coach.read_move``): the ball, or a
+    player with his body direction clamped to ``minmoment..maxmoment``."""
+    if isinstance(cmd, MoveBall):
+        if cmd.vel is None:
+            place_ball(world, cmd.x, cmd.y)
         else:
-            return replies.ILLEGAL_COMMAND_FORM.text()
-        return replies.OK_MOVE.text()
-    pm = _PLAYER_OBJ.match(obj)
-    if not pm:
-        return replies.ILLEGAL_OBJECT_FORM.text()
-    unum = int(pm.group(2))
-    if not 1 <= unum <= TEAM_SIZE:
-        return replies.ILLEGAL_OBJECT_FORM.text()
-    side = world.side_of(pm.group(1).rstrip(")"))
-    x, y = nums[0], nums[1]
-    if len(nums) == 2:
-        move_player(world, side, unum, x, y)
-    elif len(nums) in (3, 5):
-        ang = max(world.sp.minmoment, min(world.sp.maxmoment, nums[2]))
-        move_player(world, side, unum, x, y, ang, (nums[3], nums[4]) if len(nums) == 5 else None)
+            place_ball(world, cmd.x, cmd.y, *cmd.vel)
+        return replies.OK_MOVE
+    side = world.side_of(cmd.team)
+    if cmd.body is None:
+        move_player(world, side, cmd.unum, cmd.x, cmd.y)
     else:
-        return replies.ILLEGAL_COMMAND_FORM.text()
-    return replies.OK_MOVE.text()
+        ang = max(world.sp.minmoment, min(world.sp.maxmoment, cmd.body))
+        move_player(world, side, cmd.unum, cmd.x, cmd.y, ang, cmd.vel)
+    return replies.OK_MOVE
+
+
+def do_move(world: "World", text: str) -> str:
+    """A ``move`` datagram's text -> the reply text (``(ok move)`` or rcssserver's error)."""
+    try:
+        return apply_move(world, read_move(text)).text()
+    except CommandRefused as refused:
+        return refused.reply.text()
 
 
 def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Trainer | None, list[bytes]]:
@@ -331,8 +282,7 @@ def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Tra
         return None, [replies.ALREADY_HAVE_OFFLINE_COACH.format()]
     text, _ = datagram_text(data)
     text = text.rstrip("\n")
-    m = _COMMAND.match(text)
-    if not m or m.group(1) != "init":
+    if command_name(text) != "init":
         # rcssserver would kick off and run the command without a session; we refuse instead.
         return None, [replies.ILLEGAL_COMMAND_FORM.format()]
     # sscanf(" ( init ( version %lf ) ) "): anything else after init leaves the default 3.0
@@ -352,8 +302,7 @@ def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Tra
 
 _OLC_INIT_TEAM = re.compile(r"\s*\(\s*init\s+([+-_a-zA-Z0-9]{1,15})\s*")
 _OLC_NAME = re.compile(r"\s*([+-_a-zA-Z0-9]{1,127})\s*")
-_OLC_VERSION = re.compile(r"\s*\(\s*version" + _FLOAT + r"\s*\)\s*")
-_FREEFORM = re.compile(r'\s*\(\s*say\s*\(\s*freeform\s+"([^"]*)"\s*\)\s*\)')
+_OLC_VERSION = re.compile(r"\s*\(\s*version" + FLOAT + r"\s*\)\s*")
 
 
 class OnlineCoach(_Session):
@@ -386,19 +335,18 @@ class OnlineCoach(_Session):
             return True
         return world.time % sp.freeform_wait_period < sp.freeform_send_period
 
-    def _command(self, world: "World", com: str, text: str) -> list[bytes]:
+    def _before_reading(self, world: "World", com: str | None) -> Warning | None:
+        if com == "say" and self.version < 7 and world.play_mode == "play_on":
+            return replies.CANNOT_SAY_WHILE_PLAYON
+        return None
+
+    def _command(self, world: "World", cmd: CoachCommand) -> list[bytes]:
+        com = cmd.name
         if com == "say":
             if self.version < 7:
-                m = _SAY.match(text)
-                if world.play_mode == "play_on":
-                    return [replies.CANNOT_SAY_WHILE_PLAYON.format()]
-                if not m:
-                    return [replies.ILLEGAL_COMMAND_FORM.format()]
-                world.coach_says.append((self.audio_name,
-                                         _chop_say(m.group(1), world.sp.say_coach_msg_size)))
+                world.coach_says.append((self.audio_name, cmd.arg[:world.sp.say_coach_msg_size]))
                 return [replies.OK_SAY.format()]
-            m = _FREEFORM.match(text)
-            if not m or len(m.group(1)) > world.sp.say_coach_msg_size:
+            if len(cmd.arg) > world.sp.say_coach_msg_size:
                 return [replies.COULD_NOT_PARSE_SAY.format()]
             if not self.can_send_freeform(world):
                 return [replies.CANNOT_SAY_FREEFORM_WHILE_PLAYON.format()]
@@ -406,13 +354,10 @@ class OnlineCoach(_Session):
             if 0 <= limit <= self.freeform_said:
                 return [replies.SAID_TOO_MANY_FREEFORM.format()]
             self.freeform_said += 1
-            world.coach_says.append((self.audio_name, f'(freeform "{m.group(1)}")'))
+            world.coach_says.append((self.audio_name, f'(freeform "{cmd.arg}")'))
             return [replies.OK_SAY.format()]
         if com == "change_player_type":
-            m = _CPT_COACH.match(text)
-            if not m:
-                return [replies.ILLEGAL_COMMAND_FORM.format()]
-            unum, tid = int(m.group(1)), int(m.group(2))
+            unum, tid = cmd.unum, cmd.type_id
             if world.play_mode == "play_on":
                 return [replies.CANNOT_SUB_WHILE_PLAYON.format()]
             if not 1 <= unum <= TEAM_SIZE or world.player(self.side, unum).version <= 0:
@@ -424,9 +369,7 @@ class OnlineCoach(_Session):
         if com == "bye":
             self.closed = True
             return []
-        if com == "team_graphic":
-            return [replies.TEAM_GRAPHIC_UNSUPPORTED.format()]
-        return [replies.UNKNOWN_COMMAND.format()]
+        return [replies.TEAM_GRAPHIC_UNSUPPORTED.format()]  # team_graphic
 
     def hear_referee(self, world: "World", msg: str) -> bytes:
         return _msg(hear_text("named", time=world.time, sender="referee", message=msg))

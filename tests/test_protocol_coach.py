@@ -3,29 +3,41 @@
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from protocol.coach import ChangePlayerTypeCmd, CoachCommand, MoveBall, MovePlayer, parse_coach_command
+from protocol.coach import (ChangePlayerTypeCmd, CoachCommand, CommandRefused, MoveBall, MovePlayer,
+                           parse_coach_command)
 from protocol.sexp import ProtocolError, fmt_num
 from tests.test_protocol_conformance import capture_files, read_capture
 
-_LENIENT_OR_BAD = {b"(foo)", b"(move)", b"(move (ball))", b"(move (ball) a b)", b"(change_mode)", b"(eye maybe)",
-                   b"(ear maybe)", b"(say)", b"(look", b"(look))", b"(dash 10)"}
-"""Captured trainer inputs that rcssserver refused, or (the last three) accepted only by sscanf leniency."""
+_LENIENT = {b"(look": b"(look)", b"(look))": b"(look)"}
+"""Captured commands rcssserver's sscanf reading accepts though they are not well formed."""
+_SERVER_CHECKS = {b"(error illegal_mode)", b"(error out_of_range_player_type)"}
 
 
 def test_captured_coach_commands() -> None:
-    n = 0
+    """Every captured trainer / online-coach command is read as rcssserver 19 answered it: the
+    refused ones with the error it sent, the others re-encoding to themselves."""
+    n = refused = 0
     for f in capture_files():
-        for line in read_capture(f):
+        lines = list(read_capture(f))
+        for i, line in enumerate(lines):
             coachish = line.port in (6001, 6002) or line.client in ("T", "tr", "oc") or f.name == "trainer_v15.txt"
             if line.direction != ">" or not coachish or line.message.startswith(b"(init"):
                 continue
-            if line.message in _LENIENT_OR_BAD:
-                with pytest.raises(ProtocolError):
-                    parse_coach_command(line.message)
+            online = line.port == 6002 or line.client == "oc"
+            answer = next((a.message for a in lines[i + 1:] if a.direction == "<" and a.port == line.port
+                           and not a.message.startswith((b"(see_global", b"(hear"))), b"")
+            if answer.startswith(b"(error ") and (line.port in (6001, 6002) or answer in _SERVER_CHECKS):
+                continue  # a session-less datagram or the world's answer (test_trainer_commands)
+            if answer.startswith(b"(error "):
+                with pytest.raises(CommandRefused) as refusal:
+                    parse_coach_command(line.message, online, 15.0)
+                assert refusal.value.reply.format(nul=False) == answer, line
+                refused += 1
             else:
-                assert parse_coach_command(line.message).wire().encode() == line.message, line
+                cmd = parse_coach_command(line.message, online, 15.0)
+                assert cmd.wire().encode() == _LENIENT.get(line.message, line.message), line
                 n += 1
-    assert n > 100
+    assert n > 100 and refused >= 10
 
 
 _f = st.floats(-100, 100, allow_nan=False).map(lambda v: float(fmt_num(v)))
@@ -42,7 +54,8 @@ _f = st.floats(-100, 100, allow_nan=False).map(lambda v: float(fmt_num(v)))
               st.integers(1, 11), st.integers(0, 17)),
 ))
 def test_format_then_parse(cmd) -> None:
-    assert parse_coach_command(cmd.wire().encode()) == cmd
+    online = isinstance(cmd, ChangePlayerTypeCmd) and cmd.team is None  # the online coach's form
+    assert parse_coach_command(cmd.wire().encode(), online) == cmd
 
 
 @settings(deadline=None)
