@@ -10,12 +10,16 @@ pass ``log=True``.
 
 from __future__ import annotations
 
+import re
+
 import msgspec
 
+from protocol import replies
+from protocol.coach import CommandRefused, MoveBall, MovePlayer, read_move
 from protocol.sexp import ProtocolError, Quoted, as_int as _int, as_number as _num, fmt_num, parse1
 
 __all__ = ["ShowPlayer", "Show", "parse_show", "BoardMessage", "parse_board", "MonitorCommand",
-           "parse_monitor_command", "SHOW_VERSIONS", "LOG_VERSION_TO_MONITOR"]
+           "parse_monitor_command", "is_dispinit", "read_dispinit", "SHOW_VERSIONS", "LOG_VERSION_TO_MONITOR"]
 
 SHOW_VERSIONS: dict[int, dict[str, bool]] = {
     3: {"capacity": False, "focus_point": False, "change_focus_count": False},
@@ -191,19 +195,66 @@ class MonitorCommand(msgspec.Struct, frozen=True, gc=False):
         return text.encode("latin-1") + (b"\0" if nul else b"")
 
 
-_MONITOR_ARITY = {"dispinit": (0, 2), "dispstart": (0,), "dispbye": (0,), "dispfoul": (3,),
-                  "dispplayer": (5,), "dispdiscard": (2,), "dispcard": (3,), "compression": (1,)}
+# rcssserver's Monitor::parseCommand (src/monitor.cpp) reads with sscanf after a prefix test
+_DISPINIT = re.compile(rb"\s*\(\s*dispinit(?:\s+version\s+([+-]?\d+(?:\.\d*)?))?\s*\)")
+_IS_DISPINIT = re.compile(rb"\s*\(\s*dispinit\b")
+_INT = r"\s+([+-]?\d+)"
+_READERS = (  # (prefix, pattern), tried in this order
+    ("(dispplayer", re.compile(r"\s*\(\s*dispplayer" + _INT * 5 + r"\s*\)")),
+    ("(dispdiscard", re.compile(r"\s*\(\s*dispdiscard" + _INT * 2 + r"\s*\)")),
+    ("(compression", re.compile(r"\s*\(\s*compression" + _INT + r"\s*\)")),
+    ("(dispfoul", re.compile(r"\s*\(\s*dispfoul" + _INT * 3 + r"\s*\)")),
+    ("(dispcard", re.compile(r"\s*\(\s*dispcard" + _INT * 2 + r"\s+([^)]{1,7})\s*\)")),
+)
+_CARDS = ("yellow", "red")
+_CHANGE_MODE = re.compile(r"\s*\(\s*change_mode\s+([-0-9a-zA-Z.+*/?<>_]{1,127})\s*\)")
+_TRAINER = (("(start)", "start"), ("(recover", "recover"), ("(check_ball", "check_ball"))
+"""Argument-less trainer commands a monitor may send in coach mode, by prefix."""
 
 
-def parse_monitor_command(data: bytes) -> MonitorCommand:
-    """Parse a monitor command by its shape; :class:`ProtocolError` for anything else."""
-    e = parse1(data)
-    if not (e and isinstance(e[0], str) and e[0] in _MONITOR_ARITY and len(e) - 1 in _MONITOR_ARITY[e[0]]):
-        raise ProtocolError("not a monitor command", 0)
-    if e[0] == "dispinit" and e[1:]:
-        if e[1] != "version" or not isinstance(e[2], (int, float)):
-            raise ProtocolError("expected (dispinit version N)", 0)
-        return MonitorCommand("dispinit", (e[2],))
-    if any(isinstance(a, list) for a in e[1:]):
-        raise ProtocolError("nested monitor command argument", 0)
-    return MonitorCommand(e[0], tuple(e[1:]))
+def is_dispinit(data: bytes) -> bool:
+    """Whether a datagram on the player port is a monitor's init (tried before player init)."""
+    return _IS_DISPINIT.match(data) is not None
+
+
+def read_dispinit(data: bytes) -> int | None:
+    """The monitor version of a ``(dispinit [version V])`` (1 without one), None if malformed."""
+    m = _DISPINIT.match(data.split(b"\0", 1)[0])
+    if m is None:
+        return None
+    return int(float(m.group(1))) if m.group(1) is not None else 1
+
+
+def parse_monitor_command(data: bytes | str, trainer: bool = False) -> MonitorCommand | MoveBall | MovePlayer:
+    """A monitor command as rcssserver 19 reads it (``Monitor::parseCommand``): ``dispbye`` and
+    ``dispstart`` exactly, the others by prefix and sscanf (integers; a card ``yellow`` or
+    ``red``); with ``trainer`` (coach mode) also ``start``, ``change_mode``, ``move`` (a
+    :class:`~protocol.coach.MoveBall` / :class:`~protocol.coach.MovePlayer`), ``recover`` and
+    ``check_ball``.  Anything else raises :class:`~protocol.coach.CommandRefused` with the
+    reply rcssserver writes on the board (``illegal_command_form``, or a move's error)."""
+    if isinstance(data, bytes):
+        data = data.split(b"\0", 1)[0].decode("latin-1")
+    text = data.rstrip("\n")
+    if text in ("(dispbye)", "(dispstart)"):
+        return MonitorCommand(text[1:-1])
+    init = _DISPINIT.match(text.encode("latin-1", "replace"))
+    if init is not None:
+        v = init.group(1)
+        return MonitorCommand("dispinit", () if v is None else (float(v) if b"." in v else int(v),))
+    for prefix, pattern in _READERS:
+        if text.startswith(prefix):
+            m = pattern.match(text)
+            if m is None or (prefix == "(dispcard" and m.group(3) not in _CARDS):
+                raise CommandRefused(replies.ILLEGAL_COMMAND_FORM)
+            return MonitorCommand(prefix[1:], tuple(v if v in _CARDS else int(v) for v in m.groups()))
+    if trainer:
+        for prefix, name in _TRAINER:
+            if text.startswith(prefix):
+                return MonitorCommand(name)
+        if text.startswith("(change_mode"):
+            m = _CHANGE_MODE.match(text)
+            if m is not None:
+                return MonitorCommand("change_mode", (m.group(1),))
+        elif text.startswith("(move"):
+            return read_move(text)
+    raise CommandRefused(replies.ILLEGAL_COMMAND_FORM)

@@ -22,6 +22,7 @@ import sys
 from typing import Any
 
 from protocol import replies
+from protocol.monitor import is_dispinit
 from protocol.params import THINK_TIMEOUT, PlayerParam, ServerParam
 
 from . import monitor, roster, trainer
@@ -147,7 +148,7 @@ class Server:
             if self._known(ep, data, addr) or not self.limits.admit_stranger(addr):
                 return
             data = clip(data)
-            if monitor.is_dispinit(data):
+            if is_dispinit(data):
                 mon, replies = monitor.accept_monitor(self.world, data,
                                                       len(self.core.clients.monitors))
                 if mon is None:

@@ -3,7 +3,7 @@
 
 How ``server.network`` uses it:
 
-* A datagram on port 6000 from a new address: if ``is_dispinit(data)``,
+* A datagram on port 6000 from a new address: if ``protocol.monitor.is_dispinit(data)``,
   ``accept_monitor(world, data, n_monitors)`` -> ``(Monitor | None, replies)`` (replies from
   the new socket when a Monitor is returned, else from 6000); otherwise it is a player init.
 * Every step (including before_kick_off): ``monitor.show(world)`` for each monitor.
@@ -16,16 +16,16 @@ and shared with the game log (``server.gamelog``).
 
 from __future__ import annotations
 
-import re
 from typing import TYPE_CHECKING
 
 from protocol import replies
-from protocol.monitor import BoardMessage, Show, ShowPlayer
+from protocol.coach import CommandRefused, MoveBall, MovePlayer
+from protocol.monitor import BoardMessage, Show, ShowPlayer, parse_monitor_command, read_dispinit
 from protocol.params import MONITOR_VERSION
 from server.see_math import RAD2DEG, quantize
 from server.game_control import (call_foul, drop_ball, kick_off, move_player,
                                  set_play_mode)
-from server.trainer import check_ball_reply, datagram_text, do_move
+from server.trainer import apply_move, check_ball_reply
 from server.world import PLAY_MODE_ID
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -36,13 +36,6 @@ SHOWINFO_SCALE = 16.0
 
 MONITOR_VERSIONS = (3, 4, 5)
 
-_DISPINIT = re.compile(rb"\s*\(\s*dispinit(?:\s+version\s+([+-]?\d+(?:\.\d*)?))?\s*\)")
-_DISPFOUL = re.compile(r"\s*\(\s*dispfoul\s+([+-]?\d+)\s+([+-]?\d+)\s+([+-]?\d+)\s*\)")
-_DISPPLAYER = re.compile(r"\s*\(\s*dispplayer" + r"\s+([+-]?\d+)" * 5 + r"\s*\)")
-_DISPDISCARD = re.compile(r"\s*\(\s*dispdiscard\s+([+-]?\d+)\s+([+-]?\d+)\s*\)")
-_DISPCARD = re.compile(r"\s*\(\s*dispcard\s+([+-]?\d+)\s+([+-]?\d+)\s+([^)]{1,7})\s*\)")
-_COMPRESSION = re.compile(r"\s*\(\s*compression\s+([+-]?\d+)\s*\)")
-_CHANGE_MODE = re.compile(r"\s*\(\s*change_mode\s+([-0-9a-zA-Z.+*/?<>_]{1,127})\s*\)")
 _SIDES = {1: "l", -1: "r"}
 
 
@@ -91,22 +84,11 @@ def board_message(world: "World", text: str) -> bytes:
     return BoardMessage(world.time, 1, text).format()
 
 
-_IS_DISPINIT = re.compile(rb"\s*\(\s*dispinit\b")
-
-
-def is_dispinit(data: bytes) -> bool:
-    """Whether a datagram on the player port is a monitor's init (tried before player init)."""
-    return _IS_DISPINIT.match(data) is not None
-
-
 def accept_monitor(world: "World", data: bytes, n_monitors: int) -> tuple["Monitor | None", list[bytes]]:
     """A ``(dispinit ...)`` from a new address: a Monitor and its parameter messages, or an error."""
-    m = _DISPINIT.match(data.split(b"\0", 1)[0])
-    version = 1
-    if m is None:
+    version = read_dispinit(data)
+    if version is None:
         return None, [replies.ILLEGAL_COMMAND_FORM.format()]
-    if m.group(1) is not None:
-        version = int(float(m.group(1)))
     max_monitors = world.sp.max_monitors
     if 0 < max_monitors <= n_monitors:
         return None, [replies.NO_MORE_MONITOR.format()]
@@ -141,80 +123,56 @@ class Monitor:
         return self._show
 
     def handle(self, world: "World", data: bytes) -> list[bytes]:
-        """One datagram from the monitor (``Monitor::parseCommand``)."""
-        text = datagram_text(data)[0].rstrip("\n")
-        err = [board_message(world, replies.ILLEGAL_COMMAND_FORM.text())]
-        if text == "(dispbye)":
+        """One datagram from the monitor (``Monitor::parseCommand``; trainer commands in coach
+        mode), answered on the message board when rcssserver answers."""
+        try:
+            cmd = parse_monitor_command(data, bool(world.sp.coach or world.sp.coach_w_referee))
+        except CommandRefused as refused:
+            return [board_message(world, refused.reply.text())]
+        if isinstance(cmd, (MoveBall, MovePlayer)):
+            return [board_message(world, apply_move(world, cmd).text())]
+        name, args = cmd.name, cmd.args
+        if name == "dispbye":
             self.closed = True
-            return []
-        if text == "(dispstart)":
+        elif name == "dispstart":
             kick_off(world)
-            return []
-        if text.startswith("(dispplayer"):
-            m = _DISPPLAYER.match(text)
-            if not m:
-                return err
-            side, unum, x, y, a = (int(v) for v in m.groups())
+        elif name == "dispplayer":
+            side, unum, x, y, a = args
             move_player(world, _SIDES.get(side), unum, x / SHOWINFO_SCALE, y / SHOWINFO_SCALE,
                         float(a), (0.0, 0.0))
-            return []
-        if text.startswith("(dispdiscard"):
-            m = _DISPDISCARD.match(text)
-            if not m:
-                return err
-            side, unum = int(m.group(1)), int(m.group(2))
+        elif name == "dispdiscard":
+            side, unum = args
             if side in _SIDES and 1 <= unum <= 11:
                 p = world.player(_SIDES[side], unum)
                 if p.enabled:
                     p.enabled = False
                     world.refresh_on_pitch()
                     p.x, p.y = p.parking_spot()
-            return []
-        if text.startswith("(compression"):
-            if not _COMPRESSION.match(text):
-                return err
+        elif name == "compression":
             return [board_message(world, replies.COMPRESSION_UNSUPPORTED.text())]
-        if text.startswith("(dispfoul"):
-            m = _DISPFOUL.match(text)
-            if not m:
-                return err
-            x, y, side = int(m.group(1)) / SHOWINFO_SCALE, int(m.group(2)) / SHOWINFO_SCALE, int(m.group(3))
+        elif name == "dispfoul":
+            x, y, side = args[0] / SHOWINFO_SCALE, args[1] / SHOWINFO_SCALE, args[2]
             if side == 0:
                 drop_ball(world, x, y)
             elif side in _SIDES:
                 call_foul(world, _SIDES[side], x, y)
-            return []
-        if text.startswith("(dispcard"):
-            m = _DISPCARD.match(text)
-            if not m or m.group(3) not in ("yellow", "red"):
-                return err
-            side, unum = int(m.group(1)), int(m.group(2))
+        elif name == "dispcard":
+            side, unum, color = args
             if side in _SIDES and 1 <= unum <= 11:
-                world.player(_SIDES[side], unum).card = m.group(3)
-            return []
-        if world.sp.coach or world.sp.coach_w_referee:
-            return self._trainer_command(world, text) or err
-        return err
-
-    @staticmethod
-    def _trainer_command(world: "World", text: str) -> list[bytes] | None:
-        """The trainer commands a monitor may send in coach mode (answers on the board)."""
-        if text.startswith("(start)"):
+                world.player(_SIDES[side], unum).card = color
+        elif name == "start":
             kick_off(world)
             return [board_message(world, replies.OK_START.text())]
-        if text.startswith("(change_mode"):
-            m = _CHANGE_MODE.match(text)
-            if not m:
-                return None
-            if m.group(1) not in PLAY_MODE_ID:
+        elif name == "change_mode":
+            if args[0] not in PLAY_MODE_ID:
                 return [board_message(world, replies.ILLEGAL_MODE.text())]
-            set_play_mode(world, m.group(1))
+            set_play_mode(world, args[0])
             return [board_message(world, replies.OK_CHANGE_MODE.text())]
-        if text.startswith("(move"):
-            return [board_message(world, do_move(world, text))]
-        if text.startswith("(recover"):
+        elif name == "recover":
             world.recover_all()
             return [board_message(world, replies.OK_RECOVER.text())]
-        if text.startswith("(check_ball"):
+        elif name == "check_ball":
             return [board_message(world, check_ball_reply(world).text())]
-        return None
+        else:  # a second dispinit
+            return [board_message(world, replies.ILLEGAL_COMMAND_FORM.text())]
+        return []

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Iterable
 
 from protocol import replies
 from protocol.coach import (FLOAT, CoachCommand, CommandRefused, MoveBall, MovePlayer, command_name,
-                            parse_coach_command, read_move)
+                            parse_coach_command)
 from protocol.messages import Error, InitReply, Ok, Warning, hear_text
 from protocol.see import GlobalWriter
 from server.game_control import (ball_pos_info, kick_off, move_player, place_ball, set_play_mode,
@@ -262,14 +262,6 @@ def apply_move(world: "World", cmd: MoveBall | MovePlayer) -> Ok:
         ang = max(world.sp.minmoment, min(world.sp.maxmoment, cmd.body))
         move_player(world, side, cmd.unum, cmd.x, cmd.y, ang, cmd.vel)
     return replies.OK_MOVE
-
-
-def do_move(world: "World", text: str) -> str:
-    """A ``move`` datagram's text -> the reply text (``(ok move)`` or rcssserver's error)."""
-    try:
-        return apply_move(world, read_move(text)).text()
-    except CommandRefused as refused:
-        return refused.reply.text()
 
 
 def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Trainer | None, list[bytes]]:

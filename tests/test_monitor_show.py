@@ -6,7 +6,8 @@ from pathlib import Path
 import pytest
 
 from protocol.params import PlayerParam, ServerParam, generate_player_types
-from server.monitor import Monitor, accept_monitor, is_dispinit
+from protocol.monitor import is_dispinit
+from server.monitor import Monitor, accept_monitor
 from server.world import STATE_GOALIE, STATE_STAND, World
 from tests.shared import CONFORMANCE
 
