@@ -10,7 +10,7 @@ import re
 from typing import Any, Iterable
 
 from protocol import replies
-from protocol.messages import InitReply, Reconnect
+from protocol.messages import ChangePlayerType, InitReply, Reconnect
 
 from . import actions
 from .world import STATE_GOALIE, STATE_STAND, Player, World
@@ -138,10 +138,7 @@ def param_messages(world: World, p: Player) -> list[bytes]:
     out = [world.sp.format(v), world.pp.format(v)] + [t.format(v) for t in world.types]
     for q in world.players:
         if q.version and q.type_id != 0:
-            if q.side == p.side:
-                out.append(f"(change_player_type {q.unum} {q.type_id})\0".encode())
-            else:
-                out.append(f"(change_player_type {q.unum})\0".encode())
+            out.append(ChangePlayerType(q.unum, q.type_id if q.side == p.side else None).format())
     return out
 
 

@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Iterable
 from protocol import replies
 from protocol.coach import (FLOAT, CoachCommand, CommandRefused, MoveBall, MovePlayer, command_name,
                             parse_coach_command)
-from protocol.messages import Error, InitReply, Ok, Warning, hear_text
+from protocol.messages import ChangePlayerType, Error, InitReply, Ok, Warning, hear_text
 from protocol.see import GlobalWriter
 from server.game_control import (ball_pos_info, kick_off, move_player, place_ball, set_play_mode,
                                  substitute)
@@ -72,8 +72,7 @@ def _hear_player(version: float, old_form: str, world: "World", p: "Player", msg
 
 def _changed_players(world: "World", side: str) -> list[bytes]:
     """``(change_player_type UNUM [TYPE])`` for every player not of type 0 (type only for own side)."""
-    return [_msg(f"(change_player_type {p.unum} {p.type_id})" if p.side == side
-                 else f"(change_player_type {p.unum})")
+    return [ChangePlayerType(p.unum, p.type_id if p.side == side else None).format()
             for p in world.players if p.version > 0 and p.type_id != 0]
 
 
