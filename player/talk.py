@@ -16,7 +16,11 @@ the player packs into ``say_msg_size`` characters (protocol.teamsay):
 
 Hearing (``SenseHandler.cc`` ``analyzePlayerMessage``, ``WorldModelUpdate.cc``
 ``processPlayerMessage``, ``WorldModelSayMsgTypes.cc``): only team-mates' messages are read, the
-last one heard before the decision.  The rules that accept them are the world model's
+last one heard before the decision.  Unlike the original, a message heard in the cycle of an
+episode reset is dropped: it was said before the reset, about the ball and players of the
+episode that ended, and a listener whose ball is unknown since the reset would take it (the
+original's code confidence forgets it within 8 cycles, the paper's only after 69; taken, it
+sends our takers the wrong way and lengthened Hand-coded episodes by about 2 s).  The rules that accept them are the world model's
 (:meth:`WorldModel.hear_ball`, :meth:`WorldModel.hear_player`).  A team-mate's own position
 (``our_pos``) is not used: the original decodes every message with the listener's own number as
 the sender's, so it reaches ``processPerfectHearInfo`` as the listener itself, which refuses it.
@@ -69,12 +73,14 @@ class Talk:
 
     # ------------------------------------------------------------------ hear
     def on_hear(self, text: str) -> None:
-        """Keep a team-mate's message for the next decision (a later one replaces it)."""
+        """Keep a team-mate's message for the next decision (a later one replaces it); one
+        heard in the cycle of an episode reset was said before it, about the last episode, and
+        is dropped."""
         try:
             h = parse_hear(text.encode("latin-1"))
         except ProtocolError:
             return
-        if h.form == "our" and h.unum != self.wm.unum:
+        if h.form == "our" and h.unum != self.wm.unum and h.time > self.wm.reset_time:
             self.pending = h.message
 
     def before_decide(self) -> None:

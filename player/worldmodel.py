@@ -93,6 +93,8 @@ class WorldModel:
         self._players = (*self.mates.values(), *self.opps.values())
         self._band = (math.nan, 1.0, 1.0)  # on_see's distance band for a quantize step
         self.new_episode = False
+        self.reset_time = NEVER
+        """The cycle of the last episode reset (a team-mate's say heard then predates it)."""
         self.game_over = False
         """The coach said the run's last episode is over (protocol.coach.KEEPAWAY_END)."""
         self.play_on = False
@@ -378,6 +380,7 @@ class WorldModel:
         """Everything was moved by the referee: forget it (keepaway 0.6
         ``WorldModel::resetEpisode``)."""
         self.new_episode = True
+        self.reset_time = self.time
         self.ball.seen = NEVER
         self.ball.vel = 0j
         for o in self._players:

@@ -128,3 +128,16 @@ def test_keepers_and_takers_hear_each_other_in_a_game(tmp_path):
         assert m, line
         cycles, heard, taken = map(int, m.groups())
         assert heard > cycles / 2 and taken > 0, line
+
+
+def test_a_say_heard_in_the_reset_cycle_is_about_the_last_episode_and_dropped():
+    wm = _world()
+    talk = Talk(wm, 2)
+    wm.on_trainer('"training Keepaway 1"')            # the reset, heard at cycle 100
+    assert wm.ball.seen == NEVER
+    text = encode([Unit("ball", 0, (5.0, -3.0, 1.0, 0.0, 1))])
+    _hear(talk, text)                                 # said at 99: before the reset
+    assert wm.ball.seen == NEVER and talk.heard == 0
+    wm.time = 101
+    _hear(talk, text)                                 # said at 100, after it: taken
+    assert wm.ball.seen == 99 and talk.heard == 1
