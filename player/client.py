@@ -249,8 +249,8 @@ class Client:
                     wm.on_referee(parts[2])
                 elif parts[1] == "coach":
                     wm.on_trainer(parts[2])  # the trainer's say: our coach's reset or end
-                elif self.talk is not None:
-                    self.talk.on_hear(text)
+                elif self.talk is not None and parts[2].startswith("our "):
+                    self.talk.on_hear(text)  # a team-mate's say
         elif text.startswith("(server_param"):
             try:
                 wm.p.set_server(ServerParam.from_message(text.encode("latin-1")))
