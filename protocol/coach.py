@@ -115,8 +115,12 @@ class ChangePlayerTypeCmd(CoachCommand, frozen=True, gc=False):
 class FreeformSay(CoachCommand, frozen=True, gc=False):
     """Online coach (v7+) ``(say (freeform "TEXT"))``; ``arg`` is TEXT."""
 
+    def clang(self) -> str:
+        """The message as the players hear it: ``(freeform "TEXT")``."""
+        return f'(freeform "{self.arg}")'
+
     def wire(self) -> str:
-        return f'(say (freeform "{self.arg}"))'
+        return f"(say {self.clang()})"
 
 
 class CommandRefused(ProtocolError):

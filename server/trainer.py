@@ -345,7 +345,7 @@ class OnlineCoach(_Session):
             if 0 <= limit <= self.freeform_said:
                 return [replies.SAID_TOO_MANY_FREEFORM.format()]
             self.freeform_said += 1
-            world.coach_says.append((self.audio_name, f'(freeform "{cmd.arg}")'))
+            world.coach_says.append((self.audio_name, cmd.clang()))
             return [replies.OK_SAY.format()]
         if com == "change_player_type":
             unum, tid = cmd.unum, cmd.type_id
