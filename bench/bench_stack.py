@@ -16,8 +16,10 @@ a 3v2 run at protocol 15, measured on the stack itself:
 It also reads each process's CPU time from /proc over the measured window: microseconds per
 cycle per process, which the machine's load inflates much less than the cycle rate.
 
-    .venv/bin/python bench/bench_stack.py [--seconds 20]
-Target: >= 1000 cycles/s and >= 20% of the floor on the 2-core machine.
+    .venv/bin/python bench/bench_stack.py [--seconds 20] [--launch-arg=--rules=rcssserver19]
+
+A/B against another tree: run each tree's copy in turn, several rounds in one sitting, and
+compare the medians (one run swings by several per cent with the machine's state).
 """
 
 from __future__ import annotations
@@ -150,13 +152,13 @@ def _cpu(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / _CLK
 
 
-def stack(seconds: float, warmup: float) -> tuple[float, dict]:
+def stack(seconds: float, warmup: float, extra: list[str] = ()) -> tuple[float, dict]:
     """Cycles per second of ``python -m launch`` 3v2 with learning on (from its .kwy), and
-    the CPU microseconds per cycle of each of its processes."""
+    the CPU microseconds per cycle of each of its processes; ``extra``: more launcher options."""
     run_dir = Path(tempfile.mkdtemp(prefix="bench-stack-"))
     port = free_base_port()
     cmd = [sys.executable, "-m", "launch", "--keepers", "3", "--takers", "2", "--field", "20",
-           "--port", str(port), "--run-dir", str(run_dir), "--quiet"]
+           "--port", str(port), "--run-dir", str(run_dir), "--quiet", *extra]
     p = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL,
                          stderr=subprocess.PIPE, text=True)
     log = KwyLog(run_dir / "keepaway.kwy")
@@ -199,6 +201,9 @@ def main() -> int:
     ap.add_argument("--warmup", type=float, default=5.0)
     ap.add_argument("--floor-seconds", type=float, default=5.0)
     ap.add_argument("--floor-only", action="store_true")
+    ap.add_argument("--launch-arg", action="append", default=[], metavar="ARG",
+                    help="an option for the stack's launcher, e.g. --launch-arg=--rules=rcssserver19 "
+                         "(to compare with a tree that plays rcssserver 19's rules)")
     a = ap.parse_args()
     # SIGTERM (a test's timeout) ends the run through stack()'s finally: the stack is stopped
     signal.signal(signal.SIGTERM, lambda *_: sys.exit("bench_stack: terminated"))
@@ -210,14 +215,13 @@ def main() -> int:
     if a.floor_only:
         return 0
     try:
-        s, info = stack(a.seconds, a.warmup)
+        s, info = stack(a.seconds, a.warmup, a.launch_arg)
     except RuntimeError as e:
         print(f"full stack: FAILED: {e}")
         return 1
     print(f"full run-3v2 stack, learning on:                      {s:8.0f} cycles/s "
           f"({s / 10:.0f}x real time) over {info['episodes']} episodes")
-    print(f"ratio to the floor:                                    {s / f:8.1%}   "
-          f"(targets: >= 1000 cycles/s, >= 20%)")
+    print(f"ratio to the floor:                                    {s / f:8.1%}")
     cpu = info["cpu"]
     print("  CPU per cycle: " + ", ".join(f"{k} {v:.0f} us" for k, v in cpu.items())
           + f"; all {sum(cpu.values()):.0f} us")

@@ -17,7 +17,8 @@ PROCESSES = ("server", "keeper-1", "keeper-2", "keeper-3", "taker-1", "taker-2",
 def test_bench_stack_short_run():
     # on a timeout the bench gets SIGTERM, on which it stops the stack it started
     code, out = run_in_group([sys.executable, "bench/bench_stack.py", "--seconds", "3",
-                              "--warmup", "1", "--floor-seconds", "1"], timeout=120)
+                              "--warmup", "1", "--floor-seconds", "1",
+                              "--launch-arg=--rules=rcssserver19"], timeout=120)
     assert code == 0, out[-3000:]
     floor = float(re.search(r"transport floor .*: +(\d+) cycles/s", out).group(1))
     m = re.search(r"full run-3v2 stack, learning on: +(\d+) cycles/s .* over (\d+) episodes", out)
