@@ -22,6 +22,7 @@ import sys
 from typing import Any
 
 from protocol import replies
+from protocol.inits import InitRefused, parse_player_init, parse_reconnect
 from protocol.monitor import is_dispinit
 from protocol.params import THINK_TIMEOUT, PlayerParam, ServerParam
 
@@ -161,7 +162,7 @@ class Server:
             if text.endswith("\n"):
                 text = text[:-1]
             if text.startswith("(init "):
-                team, version, goalie = roster.parse_init(text)
+                team, version, goalie = parse_player_init(text)
                 if not (self.synch and self.held.hold(addr, team, version, goalie,
                                                       self.core.steps, self.core.owing())):
                     self._init_player(addr, team, version, goalie)
@@ -169,8 +170,8 @@ class Server:
                 self._reconnect_player(addr, text)
             else:
                 ep.sendto(UNKNOWN, addr)
-        except roster.InitError as e:
-            ep.sendto(e.reply.encode() + b"\0", addr)
+        except InitRefused as e:
+            ep.sendto(e.reply.format(), addr)
         except Exception as e:  # bad input must never take the server down
             log(f"server: error handling an init datagram from {addr}: {e!r}")
 
@@ -182,13 +183,13 @@ class Server:
             if not self._may_open(ep, addr):
                 return
             p = roster.add_player(self.world, team, version, goalie)
-        except roster.InitError as e:
-            ep.sendto(e.reply.encode() + b"\0", addr)
+        except InitRefused as e:
+            ep.sendto(e.reply.format(), addr)
             return
         self._open_player(p, addr, roster.init_reply(self.world, p))
 
     def _reconnect_player(self, addr, text: str) -> None:
-        team, unum = roster.parse_reconnect(text)
+        team, unum = parse_reconnect(text)
         if not self._may_open(self._player_ep, addr):
             return
         p = roster.reconnect_player(self.world, team, unum)

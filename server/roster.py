@@ -1,15 +1,15 @@
-"""Player connection rules: ``(init ...)`` and ``(reconnect ...)`` parsing, team and uniform number
-assignment, with rcssserver's error strings (rcssserver ``Stadium::parsePlayerInit``,
+"""Player connection rules: team and uniform number assignment for a parsed ``(init ...)`` or
+``(reconnect ...)`` (``protocol.inits`` reads them), with rcssserver's error strings (rcssserver ``Stadium::parsePlayerInit``,
 ``Team::newPlayer``, ``Stadium::reconnectPlayer``).  No sockets here: the network layer calls these
 and sends the result.
 """
 
 from __future__ import annotations
 
-import re
 from typing import Any, Iterable
 
 from protocol import replies
+from protocol.inits import InitRefused
 from protocol.messages import ChangePlayerType, InitReply, Reconnect
 
 from . import actions
@@ -18,60 +18,11 @@ from .world import STATE_GOALIE, STATE_STAND, Player, World
 MAX_VERSION = 19
 """rcssserver 19 has serializers for protocol versions 1..19."""
 
-_TEAM = re.compile(r"\s*\(\s*init\s+([+-_a-zA-Z0-9]{1,15})\s*")
-_VERSION = re.compile(r"\s*\(\s*version\s+([-+0-9.eE]+)\s*\)\s*")
-_RECONNECT = re.compile(r"\s*\(\s*reconnect\s+(\S{1,127})\s+([-+]?\d+)")
-
-
-class InitError(Exception):
-    """An init/reconnect refused; ``reply`` is rcssserver's answer (sent from the init port)."""
-
-    def __init__(self, reply: str) -> None:
-        super().__init__(reply)
-        self.reply = reply
-
-
-def parse_init(text: str) -> tuple[str, float, bool]:
-    """``(init TEAM [(version V)] [(goalie)])`` -> (team, version, goalie) or InitError."""
-    m = _TEAM.match(text)
-    if m is None or not text.startswith("(init "):
-        raise InitError(replies.ILLEGAL_TEAMNAME.text())
-    team = m.group(1)
-    pos = m.end(1)
-    if pos < len(text) and text[pos] not in "() \t\n\r\f\v":
-        raise InitError(replies.ILLEGAL_TEAMNAME_OR_TOO_LONG.text())
-    pos = m.end()
-    version = 3.0
-    goalie = False
-    while pos < len(text) and text[pos] != "(" and text[pos] != ")":
-        pos += 1
-    while pos < len(text) and text[pos] != ")":
-        if text.startswith("(version ", pos):
-            v = _VERSION.match(text, pos)
-            if v is None:
-                raise InitError(replies.ILLEGAL_COMMAND_FORM.text())
-            try:
-                version = float(v.group(1))
-            except ValueError:
-                raise InitError(replies.ILLEGAL_COMMAND_FORM.text()) from None
-            pos = v.end()
-        elif text.startswith("(goalie)", pos):
-            goalie = True
-            pos += len("(goalie)")
-        else:
-            raise InitError(replies.ILLEGAL_COMMAND_FORM.text())
-        if pos >= len(text) or text[pos] not in "() \t\n\r\f\v":
-            raise InitError(replies.ILLEGAL_COMMAND_FORM.text())
-        while pos < len(text) and text[pos].isspace():
-            pos += 1
-    return team, version, goalie
-
-
 def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
     """Register a new player: side by team order, unum = team size + 1 (``Team::newPlayer``)."""
     sp = world.sp
     if team in (sp.fixed_teamname_l, sp.fixed_teamname_r) and team:
-        raise InitError(replies.CONFLICT_WITH_FIXED_TEAMNAME.text())
+        raise InitRefused(replies.CONFLICT_WITH_FIXED_TEAMNAME)
     if not world.team_l or world.team_l == team:
         side = "l"
         world.team_l = team
@@ -79,13 +30,13 @@ def add_player(world: World, team: str, version: float, goalie: bool) -> Player:
         side = "r"
         world.team_r = team
     else:
-        raise InitError(replies.NO_MORE_TEAM.text())
+        raise InitRefused(replies.NO_MORE_TEAM)
     size = world.team_size[side]
     team_slots = world.players[:size] if side == "l" else world.players[11:11 + size]
     free = next((q for q in team_slots if not q.enabled and q.card != "red"), None)
     if (not 1.0 <= version < MAX_VERSION + 1 or (size >= 11 and free is None)
             or (goalie and any(q.goalie and q is not free for q in team_slots))):
-        raise InitError(replies.NO_MORE_PLAYER.text())
+        raise InitRefused(replies.NO_MORE_PLAYER)
     if free is not None:
         # Deviation from rcssserver (which always hands out size + 1): a departed player's
         # slot (bye, or its client gone) goes to the next init of its team, so that a
@@ -209,23 +160,16 @@ def _set_noise(world: World, p: Player) -> None:
         p.kick_rand *= sp.kick_rand_factor_l if p.side == "l" else sp.kick_rand_factor_r
 
 
-def parse_reconnect(text: str) -> tuple[str, int]:
-    m = _RECONNECT.match(text)
-    if m is None:
-        raise InitError(replies.ILLEGAL_COMMAND_FORM.text())
-    return m.group(1).rstrip(")"), int(m.group(2))
-
-
 def reconnect_player(world: World, team: str, unum: int) -> Player:
     """``(reconnect TEAM UNUM)``: re-enable that slot of a registered team (``src/stadium.cpp``)."""
     if world.play_mode == "play_on":
-        raise InitError(replies.CANNOT_RECONNECT_WHILE_PLAYON.text())
+        raise InitRefused(replies.CANNOT_RECONNECT_WHILE_PLAYON)
     side = world.side_of(team)
     if side is None or not 1 <= unum <= 11:
-        raise InitError(replies.NO_SUCH_TEAM_OR_PLAYER.text())
+        raise InitRefused(replies.NO_SUCH_TEAM_OR_PLAYER)
     p = world.player(side, unum)
     if p.card == "red":
-        raise InitError(replies.RED_CARDED_PLAYER.text())
+        raise InitRefused(replies.RED_CARDED_PLAYER)
     if p.version == 0.0:
         p.version = 3.0
         p.team = team

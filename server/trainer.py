@@ -23,12 +23,12 @@ Commands act on the world through ``server.game_control`` (``kick_off``, ``place
 from __future__ import annotations
 
 import math
-import re
 from typing import TYPE_CHECKING, Iterable
 
 from protocol import replies
-from protocol.coach import (FLOAT, CoachCommand, CommandRefused, MoveBall, MovePlayer, command_name,
+from protocol.coach import (CoachCommand, CommandRefused, MoveBall, MovePlayer, command_name,
                             parse_coach_command)
+from protocol.inits import InitRefused, parse_coach_init, parse_trainer_init
 from protocol.messages import ChangePlayerType, Error, InitReply, Ok, Warning, hear_text
 from protocol.see import GlobalWriter
 from server.game_control import (ball_pos_info, kick_off, move_player, place_ball, set_play_mode,
@@ -40,7 +40,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from server.world import Player, World
 
 # rcssserver reads the inits with sscanf, as the commands (``protocol.coach``)
-_INIT_VERSION = re.compile(r"\s*\(\s*init\s*\(\s*version" + FLOAT + r"\s*\)")
 
 
 def datagram_text(data: bytes) -> tuple[str, bool]:
@@ -276,9 +275,7 @@ def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Tra
     if command_name(text) != "init":
         # rcssserver would kick off and run the command without a session; we refuse instead.
         return None, [replies.ILLEGAL_COMMAND_FORM.format()]
-    # sscanf(" ( init ( version %lf ) ) "): anything else after init leaves the default 3.0
-    vm = _INIT_VERSION.match(text)
-    version = float(vm.group(1)) if vm else 3.0
+    version = parse_trainer_init(text)
     if not version >= 1.0:  # also NaN
         return None, [replies.ILLEGAL_COMMAND_FORM.format()]
     if version >= 20:  # rcssserver has serializers for versions 1..19 only
@@ -291,9 +288,6 @@ def accept_trainer(world: "World", data: bytes, have_trainer: bool) -> tuple[Tra
 # Online coach
 
 
-_OLC_INIT_TEAM = re.compile(r"\s*\(\s*init\s+([+-_a-zA-Z0-9]{1,15})\s*")
-_OLC_NAME = re.compile(r"\s*([+-_a-zA-Z0-9]{1,127})\s*")
-_OLC_VERSION = re.compile(r"\s*\(\s*version" + FLOAT + r"\s*\)\s*")
 
 
 class OnlineCoach(_Session):
@@ -377,29 +371,14 @@ def accept_online_coach(world: "World", data: bytes,
     """A datagram on the online-coach port from a new address (rcssserver ``src/coach.cpp``)."""
     text, _ = datagram_text(data)
     text = text.rstrip("\n")
-    if not text.startswith("(init"):
-        return None, [replies.ILLEGAL_COMMAND_FORM.format()]
-    m = _OLC_INIT_TEAM.match(text)
-    if not m:
-        return None, [replies.ILLEGAL_COMMAND_FORM.format()]
-    team, rest = m.group(1), text[m.end():]
-    name = ""
-    if rest and rest[0] != "(":
-        nm = _OLC_NAME.match(rest)
-        if not nm:
-            return None, [replies.ILLEGAL_COMMAND_FORM.format()]
-        name, rest = nm.group(1), rest[nm.end():]
-        if rest and rest[0] not in "() \t\n":
-            return None, [replies.ILLEGAL_COACHNAME_OR_TOO_LONG.format()]
-    version = 5.0
-    i = rest.find("(")
-    if i >= 0 and rest[i:].startswith("(version"):
-        vm = _OLC_VERSION.match(rest[i:])
-        if not vm:
-            return None, [replies.ILLEGAL_COMMAND_FORM.format()]
-        version = float(vm.group(1))
-        if math.isnan(version) or version < 5.0 or version >= 20:
-            return None, [replies.ILLEGAL_CLIENT_VERSION.format()]
+    try:
+        team, name, version = parse_coach_init(text)
+    except InitRefused as e:
+        return None, [e.reply.format()]
+    if version is None:
+        version = 5.0
+    elif math.isnan(version) or version < 5.0 or version >= 20:
+        return None, [replies.ILLEGAL_CLIENT_VERSION.format()]
     side = world.side_of(team)
     if side is None:
         return None, [replies.NO_SUCH_TEAM.format()]

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import pytest
 
+from protocol.inits import parse_player_init
 from protocol.params import PlayerParam, apply_overrides, generate_player_types
 from server import commands, physics, roster
 from server.body import sense_body_message
@@ -135,7 +136,7 @@ def replay(path: Path) -> Replay:
             elif who.startswith("M"):  # a monitor: it only watches
                 monitors[who] = Monitor(5 if "version 5" in msg else 4)
             elif msg.startswith("(init"):
-                inits.append((who, roster.parse_init(msg)))
+                inits.append((who, parse_player_init(msg)))
             elif who in clients:
                 pending.append((clients[who], msg))
             continue

@@ -7,6 +7,8 @@ import math
 
 import pytest
 
+from protocol.inits import InitRefused
+
 from protocol.params import PlayerParam, ServerParam, generate_player_types
 from server import commands, physics, roster
 from server.body import sense_body_message
@@ -68,18 +70,18 @@ def test_connection_rules():
     w = _world()
     assert roster.add_player(w, "A", 15.0, True).side == "l"
     assert roster.add_player(w, "B", 15.0, False).side == "r"
-    with pytest.raises(roster.InitError, match="no_more_team"):
+    with pytest.raises(InitRefused, match="no_more_team"):
         roster.add_player(w, "C", 15.0, False)
-    with pytest.raises(roster.InitError, match="no_more_player_or_goalie"):
+    with pytest.raises(InitRefused, match="no_more_player_or_goalie"):
         roster.add_player(w, "A", 15.0, True)
-    with pytest.raises(roster.InitError, match="no_more_player_or_goalie"):
+    with pytest.raises(InitRefused, match="no_more_player_or_goalie"):
         roster.add_player(w, "A", 20.0, False)
     for _ in range(10):
         roster.add_player(w, "A", 15.0, False)
-    with pytest.raises(roster.InitError, match="no_more_player_or_goalie"):
+    with pytest.raises(InitRefused, match="no_more_player_or_goalie"):
         roster.add_player(w, "A", 15.0, False)
     w.play_mode = "play_on"
-    with pytest.raises(roster.InitError, match="cannot_reconnect_while_playon"):
+    with pytest.raises(InitRefused, match="cannot_reconnect_while_playon"):
         roster.reconnect_player(w, "A", 1)
 
 
