@@ -120,7 +120,7 @@ class GameLog:
         team = team_fields(world)
         if team != self._team:
             self._team = team
-            w(f"(team {t} {team})\n")
+            w(_team_line(t, team))
         w(show(world, log=True).format(self.layout, nul=False).decode("latin-1") + "\n")
 
     def message(self, world: "World", text: str) -> None:
@@ -130,7 +130,12 @@ class GameLog:
     def finish(self, world: "World", started: _time.struct_time) -> None:
         stamp = _time.strftime("%Y%m%d%H%M", started)
         self.message(world, f"(result {stamp} {result_name(world)})")
-        self.f.write(f"(team {world.time} {team_fields(world)})\n")
+        self.f.write(_team_line(world.time, team_fields(world)))
+
+
+def _team_line(time: int, fields: str) -> str:
+    """A game log's ``(team TIME L R SCORE_L SCORE_R)`` line, as rcssserver writes it."""
+    return f"(team {time} {fields})\n"
 
 
 class Logs:
