@@ -12,7 +12,7 @@ the player packs into ``say_msg_size`` characters (protocol.teamsay):
 * the closest opponent seen this cycle within ``visible_distance`` (of the first
   ``n_takers`` opponents, as the original's loop over ``getNumTakers`` takes them), one cycle old;
 * its own position predicted after the command, when its own localisation is confident
-  (``player_high_conf_thr`` 0.94) and there is room.
+  (``player_high_conf_thr`` 0.92) and there is room.
 
 Hearing (``SenseHandler.cc`` ``analyzePlayerMessage``, ``WorldModelUpdate.cc``
 ``processPlayerMessage``, ``WorldModelSayMsgTypes.cc``): only team-mates' messages are read, the
@@ -40,8 +40,9 @@ from player.worldmodel import NEVER, WorldModel
 
 BALL_SAY_DIST = 20.0
 """A ball seen with its velocity is said up to this far (``makeSayMessage``)."""
-HIGH_CONF = 0.94
-"""``player_high_conf_thr`` of keepaway 0.6's ``player.conf``: own position said above it."""
+HIGH_CONF = 0.92
+"""``player_high_conf_thr``, keepaway 0.6's compiled default (``PlayerSettings.cc``; its
+``player.conf`` says 0.94 but ``keepaway.sh`` does not load it): own position said above it."""
 HEARD_BALL_DECAY = 0.94
 """The heard ball is rolled on with this decay (``WMBallInfo::process`` hard-codes it)."""
 
