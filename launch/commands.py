@@ -38,9 +38,21 @@ def server_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
         k, _, v = a.partition("=")
         # NAME and server::NAME are server parameters; player::NAME passes as it is
         params[k if k.startswith("player::") else "server::" + k.removeprefix("server::")] = v
-    return [sys.executable, "-m", "server", *(f"{k}={v}" for k, v in params.items()),
+    argv = [sys.executable, "-m", "server", *(f"{k}={v}" for k, v in params.items()),
             "--rules", args.rules, "--host", args.host, "--seed", str(args.seed),
             "--think-timeout", f"{args.think_timeout:g}"]
+    if args.referee == "server":  # its built-in referee ends the game at the bound
+        argv += _bound(args)
+    return argv
+
+
+def _bound(args: argparse.Namespace) -> list[str]:
+    """The run's bound as the referee's options (the coach's, or the server's built-in one)."""
+    if args.episodes is not None:
+        return ["--episodes", str(args.episodes)]
+    if args.sim_hours is not None:
+        return ["--sim-hours", repr(args.sim_hours)]
+    return []
 
 
 def coach_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
@@ -51,11 +63,7 @@ def coach_argv(args: argparse.Namespace, run_dir: Path) -> list[str]:
             "--log", str(run_dir / "keepaway.kwy"), "--host", client_host(args),
             "--port", str(args.port + 1), "--seed", str(process_seed(args.seed, 1)),
             "--rules", args.rules]
-    if args.episodes is not None:
-        argv += ["--episodes", str(args.episodes)]
-    if args.sim_hours is not None:
-        argv += ["--sim-hours", repr(args.sim_hours)]
-    return argv
+    return argv + _bound(args)
 
 
 def process_seed(base: int, role: int) -> int:

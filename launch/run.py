@@ -206,11 +206,9 @@ class Run:
                 self.write_curve()
 
     def _wait_players_leave(self) -> None:
-        """The coach announced the last episode: each player closes it (a learning keeper
-        makes its last update) and leaves; only then is anything stopped, so no keeper is cut
-        off before that update or learns past it.  The built-in referee announces no end."""
-        if self.args.referee != "coach":
-            return
+        """The referee (the coach or the server's built-in one) announced the last episode:
+        each player closes it (a learning keeper makes its last update) and leaves; only then
+        is anything stopped, so no keeper is cut off before that update or learns past it."""
         players = [*self.keepers, *self.takers]
         deadline = time.monotonic() + LEAVE_TIMEOUT
         while any(c.alive for c in players) and time.monotonic() < deadline:

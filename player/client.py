@@ -32,7 +32,7 @@ _DONE = Done().wire()
 
 
 class Agent(Protocol):
-    """What the client drives; an agent that sets ``finished`` (the coach ended the game)
+    """What the client drives; an agent that sets ``finished`` (the referee ended the game)
     makes the client say (bye) and return."""
 
     def decide(self) -> Actions: ...
@@ -138,7 +138,7 @@ class Client:
             while True:
                 if self._loop():
                     if self.over:
-                        log(f"{self.team} {self.wm.unum}: the coach ended the game at "
+                        log(f"{self.team} {self.wm.unum}: the referee ended the game at "
                             f"{self.wm.time}; leaving")
                         self._send(_BYE)
                     return 0

@@ -32,7 +32,7 @@ class KeeperAgent:
         """Episode resets seen (every keeper of a game counts the same ones)."""
         self.look_target = None
         self.finished = False
-        """Set once the coach ended the game and the last episode is closed: the client leaves."""
+        """Set once the referee ended the game and the last episode is closed: the client leaves."""
 
     def decide(self) -> Actions:
         wm = self.wm

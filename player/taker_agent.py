@@ -28,7 +28,7 @@ class TakerAgent:
         self.policy = policy
         self.rng = random.Random(seed)
         self.finished = False
-        """Set when the coach ended the game: the client leaves."""
+        """Set when the referee ended the game: the client leaves."""
 
     def decide(self) -> Actions:
         wm = self.wm

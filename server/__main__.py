@@ -1,5 +1,5 @@
 """``python -m server [server::NAME=VALUE | player::NAME=VALUE ...] [--host H] [--seed S]
-[--rules rcssserver19|2005]``
+[--rules rcssserver19|2005] [--episodes N | --sim-hours H]``
 
 ``--rules`` picks the rules profile (server.rules; docs/rules-2005.md): rcssserver 19 by
 default, or ``2005``, rcssserver 9.4.5's defaults, keepaway referee and noise; the command
@@ -22,7 +22,7 @@ import sys
 from protocol.params import ParamError, apply_overrides
 
 from .limits import split_overrides
-from coach.rules import rules_name
+from coach.rules import RunBound, rules_name
 
 from .rules import DEFAULT, server_rules
 
@@ -44,6 +44,12 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
                          "negative dashes, no ball-stuck referee, square noise; or some of "
                          "these, e.g. 2005:referee,noise (docs/rules-2005.md)")
     ap.add_argument("--seed", type=int, default=None, help="random seed (default: a fresh one)")
+    bound = ap.add_mutually_exclusive_group()
+    bound.add_argument("--episodes", type=int, default=None, metavar="N",
+                       help="with the built-in keepaway referee (server::keepaway=true): end the "
+                            "game after its N-th episode (ours; the coach has the same option)")
+    bound.add_argument("--sim-hours", type=float, default=None, metavar="H",
+                       help="... or after the episode that completes H simulated hours")
     ap.add_argument("--max-missed", type=int, default=20, metavar="N",
                     help="synchronous mode: shut down after more than N consecutive missed "
                          "cycles, as rcssserver does (0 = never)")
@@ -78,11 +84,15 @@ def main(argv: list[str] | None = None) -> int:
 
     from .app import Server
     from .gamelog import Logs
+    from .keepaway import KeepawayReferee
 
     async def run() -> None:
         server = Server(sp, pp, seed, a.host, a.max_missed, limits=limits,
                         think_timeout=a.think_timeout, rules=rules)
         server.core.logs = Logs(server.world)
+        for ref in server.world.referees:
+            if isinstance(ref, KeepawayReferee):
+                ref.bound = RunBound(a.episodes, a.sim_hours)
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGTERM, signal.SIGINT):
             loop.add_signal_handler(sig, server.stop)

@@ -7,6 +7,11 @@ core calls ``analyse(world)`` after every step; play-mode changes made through
 ``server.game_control.set_play_mode`` call ``play_mode_changed(world, mode)`` (if a change bypasses
 it, ``analyse`` notices the first play_on itself).  ``close(world)`` at shutdown closes the
 ``.kwy`` and renames a non-fixed ``incomplete.kwy`` as rcssserver does.
+
+``bound`` (ours, ``python -m server --episodes N | --sim-hours H``; rcssserver has none): the
+episode that reaches it is logged and announced with :data:`~protocol.coach.KEEPAWAY_END`
+instead of the reset message, and no other starts, as the coach referee does, so that a run
+refereed by the server also ends at a seeded episode whatever the machine's speed.
 """
 
 from __future__ import annotations
@@ -15,7 +20,8 @@ import os
 import time as _time
 from typing import TYPE_CHECKING
 
-from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyWriter, Region, start_layout
+from coach.rules import RESET_MESSAGE, EpisodeJudge, KwyWriter, Region, RunBound, start_layout
+from protocol.coach import KEEPAWAY_END
 from server.gamelog import rename_to_result
 from server.game_control import place_ball, set_play_mode
 
@@ -35,6 +41,10 @@ class KeepawayReferee:
         self.start_time = 0
         self.keepers = 0
         self.takers = 0
+        self.bound = RunBound()
+        self.over = False
+        self._ended = 0
+        self._cycles = 0
         self._wall_start = _time.monotonic()
         self._started = _time.localtime()
         self.log: KwyWriter | None = None
@@ -67,6 +77,8 @@ class KeepawayReferee:
         if self.episode == 0:
             self._first_episode(world)
             return
+        if self.over:
+            return
         ball = (world.ball.x, world.ball.y)
         keepers: list = []
         takers: list = []
@@ -77,8 +89,14 @@ class KeepawayReferee:
             return
         if self.log is not None:
             self.log.episode(self.start_time, world.time, code)
+        self._ended += 1
+        self._cycles += world.time - self.start_time
         self.episode += 1
         self.start_time = world.time
+        if self.bound.reached(self._ended, self._cycles):
+            self.over = True  # the players close this episode and leave
+            world.announce(KEEPAWAY_END)
+            return
         world.announce(RESET_MESSAGE)
         self.reset_field(world)
 

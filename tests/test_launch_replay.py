@@ -28,7 +28,7 @@ from tests.conftest import run_in_group
 ROOT = Path(__file__).resolve().parent.parent
 EPISODES = 15
 SEED = 11
-LEFT = re.compile(r"the coach ended the game at (\d+); leaving")
+LEFT = re.compile(r"the referee ended the game at (\d+); leaving")
 
 
 def _launch(run: Path, *bound: str) -> str:
@@ -93,3 +93,21 @@ def test_episodes_and_sim_hours_end_the_same_seeded_run_identically(tmp_path):
     games = [read_kwy(r / "keepaway.kwy") for r in (frozen, untrained)]
     assert [g.episodes for g in games] == [8, 8]
     assert list(games[0].durations) != list(games[1].durations)
+
+
+@pytest.mark.timeout(200)
+def test_the_built_in_referee_ends_a_bounded_run_at_its_episode(tmp_path):
+    """``--referee server``: the server's keepaway referee ends the game at the bound as the
+    coach does: the log holds exactly the bound's episodes, the same on a second run of the
+    seed, and every player closes the last one and leaves by itself."""
+    runs = [tmp_path / "one", tmp_path / "two"]
+    for run in runs:
+        _launch(run, "--referee", "server", "--episodes", "6")
+    log = read_kwy(runs[0] / "keepaway.kwy")
+    assert log.episodes == 6 and list(log.numbers) == list(range(1, 7))
+    assert (runs[0] / "keepaway.kwy").read_bytes() == (runs[1] / "keepaway.kwy").read_bytes()
+    for name in ("keeper-1", "keeper-2", "keeper-3", "taker-1", "taker-2"):
+        # the server's referee announces within the step, so its end is heard a cycle before
+        # the coach's (which says it after seeing the step)
+        assert _left_at(runs[0], name) == log.ends[-1]
+    assert np.load(runs[0] / "weights" / "keeper-1.w")["counters"][3] > 0

@@ -55,5 +55,5 @@ def test_4v3_is_played_to_its_end(tmp_path):
     assert log.episodes == 5 and set(log.codes) <= {"o", "t"}
     assert all(d > 0 for d in log.durations)
     for name in [f"keeper-{i}" for i in range(1, 5)] + [f"taker-{i}" for i in range(1, 4)]:
-        assert f"the coach ended the game at {log.ends[-1] + 1}; leaving" in (
+        assert f"the referee ended the game at {log.ends[-1] + 1}; leaving" in (
             run / f"{name}.log").read_text(), name
